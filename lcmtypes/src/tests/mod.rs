@@ -1,0 +1,5 @@
+//! Tests of the generated types against LCM's own implementations (C and
+//! Java from `lcm-gen`), and property tests of the Rust codec.
+
+mod fingerprints;
+mod harness;
