@@ -1,6 +1,6 @@
 //! Generates the Rust message types from every `lcmtypes/*.lcm` into `OUT_DIR/lcmtypes.rs`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn main() {
     let dir = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
@@ -17,13 +17,23 @@ fn main() {
     for f in &files {
         println!("cargo:rerun-if-changed={}", f.display());
     }
-    match tma_lcmgen::generate(&files) {
-        Ok(src) => {
-            if let Err(e) = std::fs::write(&out, src) {
-                fail(&format!("cannot write {}: {e}", out.display()));
-            }
-        }
-        Err(e) => fail(&e.to_string()),
+    generate(&files, "crate", &out);
+    // Test fixtures covering every generator feature, compiled into unit tests only.
+    let fixtures = dir.join("tests/fixtures/features.lcm");
+    println!("cargo:rerun-if-changed={}", fixtures.display());
+    generate(
+        &[fixtures],
+        "crate::fixtures",
+        &out.with_file_name("fixtures.rs"),
+    );
+}
+
+fn generate(files: &[PathBuf], root: &str, out: &Path) {
+    let mut types = tma_lcmgen::load(files).unwrap_or_else(|e| fail(&e.to_string()));
+    types.rust_root = root.to_string();
+    let src = tma_lcmgen::emit_rust(&types).unwrap_or_else(|e| fail(&e.to_string()));
+    if let Err(e) = std::fs::write(out, src) {
+        fail(&format!("cannot write {}: {e}", out.display()));
     }
 }
 

@@ -187,3 +187,9 @@ pub fn type_named(name: &str) -> Option<&'static TypeInfo> {
 
 #[cfg(test)]
 mod tests;
+
+/// Types of `tests/fixtures/*.lcm`, exercising every generator feature in tests.
+#[cfg(test)]
+mod fixtures {
+    include!(concat!(env!("OUT_DIR"), "/fixtures.rs"));
+}

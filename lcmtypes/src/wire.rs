@@ -210,10 +210,41 @@ pub fn describe<T: Message + std::fmt::Debug>(buf: &[u8]) -> Result<String, Deco
 }
 
 #[cfg(any(test, feature = "random"))]
-pub use random::{Random, Rng, STRING_PIECES};
+pub use random::{Random, RandomType, Rng, STRING_PIECES};
 
 #[cfg(any(test, feature = "random"))]
 mod random {
+    use crate::{DecodeError, EncodeError, Message};
+
+    /// One type's random-value functions, type-erased so tests can loop over every type.
+    #[derive(Debug, Clone, Copy)]
+    pub struct RandomType {
+        /// Full LCM name.
+        pub name: &'static str,
+        /// Encodes the value drawn from `Rng::new(seed)`.
+        pub encode: fn(u64) -> Result<Vec<u8>, EncodeError>,
+        /// Decodes bytes and compares them with the value drawn from `Rng::new(seed)`:
+        /// `Ok(true)` when equal.
+        pub decodes_to: fn(&[u8], u64) -> Result<bool, DecodeError>,
+        /// Decodes and re-encodes: what any bytes that decode must survive unchanged.
+        pub reencode: fn(&[u8]) -> Result<Vec<u8>, String>,
+    }
+
+    impl RandomType {
+        /// The entry for `T`.
+        pub const fn of<T: Random + Message + PartialEq>(name: &'static str) -> RandomType {
+            RandomType {
+                name,
+                encode: |seed| T::random(&mut Rng::new(seed)).encode(),
+                decodes_to: |buf, seed| T::decode(buf).map(|v| v == T::random(&mut Rng::new(seed))),
+                reencode: |buf| {
+                    let v = T::decode(buf).map_err(|e| e.to_string())?;
+                    v.encode().map_err(|e| e.to_string())
+                },
+            }
+        }
+    }
+
     /// What random strings are made of: ASCII, multi-byte UTF-8 and characters that need escaping.
     pub const STRING_PIECES: &[&str] = &[
         "a", "Z", "0", " ", "_", "é", "λ", "✓", "🤖", "\"", "\\", "\n", "%",

@@ -54,15 +54,17 @@ fn module_name(package: &str) -> String {
 
 /// Rust path of a struct type from anywhere in the generated code.
 pub(crate) fn struct_path(types: &Types, full_name: &str) -> String {
-    let s = types.index(full_name).map(|i| &types.structs[i]);
-    match s {
-        Some(s) if !s.package.is_empty() => format!(
-            "crate::{}::{}",
-            module_name(&s.package),
-            rust_type_name(&s.name)
-        ),
-        Some(s) => format!("crate::{}", rust_type_name(&s.name)),
-        None => format!("crate::{}", rust_type_name(full_name)),
+    let root = &types.rust_root;
+    match types.index(full_name).map(|i| &types.structs[i]) {
+        Some(s) if !s.package.is_empty() => {
+            format!(
+                "{root}::{}::{}",
+                module_name(&s.package),
+                rust_type_name(&s.name)
+            )
+        }
+        Some(s) => format!("{root}::{}", rust_type_name(&s.name)),
+        None => format!("{root}::{}", rust_type_name(full_name)),
     }
 }
 
@@ -274,14 +276,24 @@ fn emit_registry(out: &mut String, types: &Types) {
         "/// Every generated type, sorted by LCM name: a spy identifies a message by its first 8 bytes.\n\
          pub static TYPES: &[crate::TypeInfo] = &[\n",
     );
-    for (i, s) in types.structs.iter().enumerate() {
-        let path = struct_path(types, &s.full_name());
+    let paths: Vec<(String, String)> = types
+        .structs
+        .iter()
+        .map(|s| (s.full_name(), struct_path(types, &s.full_name())))
+        .collect();
+    for ((name, path), fp) in paths.iter().zip(&types.fingerprints) {
         let _ = writeln!(
             out,
-            "    crate::TypeInfo {{ name: {:?}, fingerprint: 0x{:016x}, describe: crate::wire::describe::<{path}> }},",
-            s.full_name(),
-            types.fingerprints[i]
+            "    crate::TypeInfo {{ name: {name:?}, fingerprint: 0x{fp:016x}, describe: crate::wire::describe::<{path}> }},"
         );
+    }
+    out.push_str(
+        "];\n\n/// Random values of every type, for tests (same order as `TYPES`).\n\
+         #[cfg(any(test, feature = \"random\"))]\n\
+         pub static RANDOM_TYPES: &[crate::wire::RandomType] = &[\n",
+    );
+    for (name, path) in &paths {
+        let _ = writeln!(out, "    crate::wire::RandomType::of::<{path}>({name:?}),");
     }
     out.push_str("];\n");
 }

@@ -13,6 +13,9 @@ pub struct Types {
     pub fingerprints: Vec<u64>,
     /// `min_sizes[i]` is the fewest bytes `structs[i]` takes without its fingerprint.
     pub min_sizes: Vec<usize>,
+    /// Rust path of the module the output is `include!`d in (`crate`, the default,
+    /// or e.g. `crate::fixtures`); the runtime is always expected at `crate`.
+    pub rust_root: String,
 }
 
 impl Types {
@@ -30,6 +33,7 @@ impl Types {
             structs,
             fingerprints: Vec::new(),
             min_sizes: Vec::new(),
+            rust_root: "crate".to_string(),
         };
         for s in &types.structs {
             for m in &s.members {

@@ -1,6 +1,6 @@
 //! Every fingerprint equals what LCM's own C code (made by `lcm-gen -c`) computes.
 
-use super::harness::{c_name, compile_and_run_c, temp_dir};
+use super::harness::{all_types, c_name, compile_and_run_c, temp_dir};
 use crate::{drake, Message, TYPES};
 use std::collections::BTreeMap;
 
@@ -13,12 +13,13 @@ fn drake_test_vectors_hold() {
 #[test]
 fn every_fingerprint_matches_lcm_gen_c() {
     let dir = temp_dir("fingerprints");
+    let types = all_types();
     let mut main = String::from("#include <stdio.h>\n");
-    for t in TYPES {
+    for t in &types {
         main += &format!("#include \"{}.h\"\n", c_name(t.name));
     }
     main += "int main(void) {\n";
-    for t in TYPES {
+    for t in &types {
         main += &format!(
             "    printf(\"%s %016llx\\n\", \"{}\", (unsigned long long)__{}_get_hash());\n",
             t.name,
@@ -32,8 +33,8 @@ fn every_fingerprint_matches_lcm_gen_c() {
         .filter_map(|l| l.split_once(' '))
         .map(|(n, h)| (n, u64::from_str_radix(h, 16).expect("hex fingerprint")))
         .collect();
-    assert_eq!(c.len(), TYPES.len(), "C printed {out}");
-    for t in TYPES {
+    assert_eq!(c.len(), types.len(), "C printed {out}");
+    for t in types {
         assert_eq!(
             Some(&t.fingerprint),
             c.get(t.name),

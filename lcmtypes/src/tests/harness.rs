@@ -3,8 +3,28 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The `.lcm` files the crate is generated from, sorted.
+/// The `.lcm` files the crate is generated from, sorted, then the test fixtures.
 pub fn lcm_files() -> Vec<PathBuf> {
+    let mut files = crate_lcm_files();
+    files.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/features.lcm"));
+    files
+}
+
+/// Registry entries of the crate's types and the fixtures'.
+pub fn all_types() -> Vec<&'static crate::TypeInfo> {
+    crate::TYPES.iter().chain(crate::fixtures::TYPES).collect()
+}
+
+/// Random-value entries of the crate's types and the fixtures'.
+pub fn all_random() -> Vec<&'static crate::wire::RandomType> {
+    crate::RANDOM_TYPES
+        .iter()
+        .chain(crate::fixtures::RANDOM_TYPES)
+        .collect()
+}
+
+/// The crate's own `.lcm` files, sorted.
+pub fn crate_lcm_files() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .expect("list lcmtypes/")
@@ -43,7 +63,7 @@ pub fn c_name(full: &str) -> String {
     full.replace('.', "_")
 }
 
-/// Runs `lcm-gen -c` over the crate's `.lcm` files into `dir`; returns the `.c` files.
+/// Runs `lcm-gen -c` over [`lcm_files`] into `dir`; returns the `.c` files.
 pub fn lcm_gen_c(dir: &Path) -> Vec<PathBuf> {
     run(Command::new("lcm-gen")
         .arg("-c")
