@@ -1,1 +1,10 @@
-//! tma-sim-bridge
+//! tma-sim-bridge: the two-iiwa cell in MuJoCo 2.2.2.
+//!
+//! * [`mujoco`]: a small safe wrapper over the `bindgen` bindings (model, data,
+//!   step, names, contacts, equality toggles, error hooks).
+//! * [`physics`]: the cell in physics as a library (no I/O): joint-trajectory
+//!   tracking, grippers, grasp welds, classified contacts.
+//! * [`benches`]: this crate's entries for `tma bench`.
+#![warn(missing_docs)]
+
+pub mod mujoco;

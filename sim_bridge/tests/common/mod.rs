@@ -1,0 +1,120 @@
+//! Small MJCF fixtures for the tests, written to exercise what the cell uses.
+#![allow(dead_code)]
+
+/// One 2-link arm with a hand, a free box, and an inactive weld hand–box.
+pub const ONE_ARM: &str = r#"
+<mujoco model="one_arm">
+  <compiler angle="radian"/>
+  <option timestep="0.002" integrator="implicit"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="2 2 0.1"/>
+    <body name="arm_base" pos="0 0 0.5">
+      <joint name="j1" type="hinge" axis="0 0 1" range="-3 3" limited="true" damping="0.5"/>
+      <geom name="link1_geom" type="capsule" fromto="0 0 0 0.3 0 0" size="0.03"/>
+      <body name="link2" pos="0.3 0 0">
+        <joint name="j2" type="hinge" axis="0 1 0" range="-2 2" limited="true" damping="0.5"/>
+        <geom name="link2_geom" type="capsule" fromto="0 0 0 0.3 0 0" size="0.03"/>
+        <body name="hand" pos="0.3 0 0">
+          <geom name="hand_geom" type="box" size="0.02 0.02 0.02"/>
+        </body>
+      </body>
+    </body>
+    <body name="box" pos="0.6 0 0.3">
+      <freejoint name="box_free"/>
+      <geom name="box_geom" type="box" size="0.03 0.03 0.03" mass="0.2"/>
+    </body>
+  </worldbody>
+  <actuator>
+    <general name="a1" joint="j1"/>
+    <general name="a2" joint="j2"/>
+  </actuator>
+  <equality>
+    <weld name="grasp" body1="hand" body2="box" active="false"/>
+  </equality>
+</mujoco>
+"#;
+
+fn arm(prefix: &str, x: f64, yaw: f64) -> String {
+    format!(
+        r#"
+    <body name="{p}_base" pos="{x} 0 0.4" euler="0 0 {yaw}">
+      <geom name="{p}_base_geom" type="cylinder" size="0.06 0.03" pos="0 0 0.03"/>
+      <body name="{p}_link1" pos="0 0 0.06">
+        <joint name="{p}_j1" type="hinge" axis="0 0 1" range="-2.9 2.9" limited="true" damping="0.5" armature="0.01"/>
+        <geom name="{p}_link1_geom" type="capsule" fromto="0 0 0 0 0 0.3" size="0.04" mass="2"/>
+        <body name="{p}_link2" pos="0 0 0.3">
+          <joint name="{p}_j2" type="hinge" axis="0 1 0" range="-2 2" limited="true" damping="0.5" armature="0.01"/>
+          <geom name="{p}_link2_geom" type="capsule" fromto="0 0 0 0.3 0 0" size="0.035" mass="1.5"/>
+          <body name="{p}_link3" pos="0.3 0 0">
+            <joint name="{p}_j3" type="hinge" axis="0 1 0" range="-2 2" limited="true" damping="0.3" armature="0.01"/>
+            <geom name="{p}_link3_geom" type="capsule" fromto="0 0 0 0.25 0 0" size="0.03" mass="1"/>
+            <body name="{p}_hand" pos="0.25 0 0">
+              <geom name="{p}_palm" type="box" size="0.02 0.04 0.01" pos="0.02 0 0" mass="0.2"/>
+              <body name="{p}_finger_a" pos="0.04 0.03 0">
+                <joint name="{p}_fa" type="slide" axis="0 1 0" range="-0.025 0" limited="true"/>
+                <geom name="{p}_finger_a_geom" type="box" size="0.02 0.005 0.01" pos="0.02 0 0" mass="0.05"/>
+              </body>
+              <body name="{p}_finger_b" pos="0.04 -0.03 0">
+                <joint name="{p}_fb" type="slide" axis="0 -1 0" range="-0.025 0" limited="true"/>
+                <geom name="{p}_finger_b_geom" type="box" size="0.02 0.005 0.01" pos="0.02 0 0" mass="0.05"/>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>"#,
+        p = prefix
+    )
+}
+
+fn arm_actuators(p: &str) -> String {
+    format!(
+        r#"
+    <general name="{p}_a1" joint="{p}_j1" ctrllimited="true" ctrlrange="-150 150"/>
+    <general name="{p}_a2" joint="{p}_j2" ctrllimited="true" ctrlrange="-150 150"/>
+    <general name="{p}_a3" joint="{p}_j3" ctrllimited="true" ctrlrange="-80 80"/>
+    <position name="{p}_grip_a" joint="{p}_fa" kp="200" ctrllimited="true" ctrlrange="-0.025 0"/>
+    <position name="{p}_grip_b" joint="{p}_fb" kp="200" ctrllimited="true" ctrlrange="-0.025 0"/>"#
+    )
+}
+
+/// Two 3-link arms facing each other across a table, grippers with two
+/// slide fingers, two free pieces, and inactive welds hand–piece for each pair.
+pub fn two_arms() -> String {
+    format!(
+        r#"
+<mujoco model="two_arms">
+  <compiler angle="radian"/>
+  <option timestep="0.002" integrator="implicit"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="3 3 0.1"/>
+    <body name="table" pos="0 0 0.2">
+      <geom name="table_top" type="box" size="0.8 0.5 0.2"/>
+    </body>
+    {left}
+    {right}
+    <body name="piece_red" pos="0.1 0.2 0.43">
+      <freejoint name="piece_red_free"/>
+      <geom name="piece_red_geom" type="box" size="0.025 0.025 0.025" mass="0.1"/>
+    </body>
+    <body name="piece_blue" pos="-0.1 -0.2 0.43">
+      <freejoint name="piece_blue_free"/>
+      <geom name="piece_blue_geom" type="box" size="0.025 0.025 0.025" mass="0.1"/>
+    </body>
+  </worldbody>
+  <actuator>{la}{ra}
+  </actuator>
+  <equality>
+    <weld name="grasp_left_red" body1="left_hand" body2="piece_red" active="false"/>
+    <weld name="grasp_left_blue" body1="left_hand" body2="piece_blue" active="false"/>
+    <weld name="grasp_right_red" body1="right_hand" body2="piece_red" active="false"/>
+    <weld name="grasp_right_blue" body1="right_hand" body2="piece_blue" active="false"/>
+  </equality>
+</mujoco>
+"#,
+        left = arm("left", -0.6, 0.0),
+        right = arm("right", 0.6, std::f64::consts::PI),
+        la = arm_actuators("left"),
+        ra = arm_actuators("right"),
+    )
+}
