@@ -1,1 +1,36 @@
-fn main() {}
+//! `tma`: the command line of TMA-rs.
+use clap::{Parser, Subcommand};
+
+mod bench;
+mod spy;
+mod types;
+
+#[derive(Parser)]
+#[command(
+    name = "tma",
+    version,
+    about = "Task and Motion Architecture for two KUKA iiwa arms on LCM"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the project's benchmarks and print a table of medians.
+    Bench(bench::Args),
+    /// List every message type with its LCM fingerprint.
+    Types,
+    /// Watch the bus: channel, type, count, Hz, undecodable.
+    Spy(spy::Args),
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Bench(a) => bench::run(a),
+        Command::Types => types::run(),
+        Command::Spy(a) => spy::run(a),
+    }
+}
