@@ -99,15 +99,30 @@ pub(crate) fn rust_type(types: &Types, ty: &TypeRef, dims: &[Dim]) -> String {
     })
 }
 
+/// Writes `#[doc]` lines; `.lcm` comments are plain text, so Markdown is escaped outside `code`.
 fn doc(out: &mut String, indent: &str, lines: &[String]) {
-    for line in lines.iter().flat_map(|l| l.lines()) {
+    for line in lines.iter().flat_map(|l| l.split('\n')) {
         let text = if line.is_empty() {
             String::new()
         } else {
-            format!(" {line}")
+            format!(" {}", escape_markdown(line))
         };
         let _ = writeln!(out, "{indent}#[doc = {text:?}]");
     }
+}
+
+fn escape_markdown(line: &str) -> String {
+    let mut in_code = false;
+    let mut out = String::with_capacity(line.len());
+    for c in line.chars() {
+        if c == '`' {
+            in_code = !in_code;
+        } else if !in_code && matches!(c, '\\' | '[' | ']' | '<' | '>' | '*' | '_') {
+            out.push('\\');
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// The declaration as written in the `.lcm` file, for documentation.

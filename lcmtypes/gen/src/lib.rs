@@ -67,3 +67,6 @@ pub fn load(paths: &[impl AsRef<Path>]) -> Result<Types, Error> {
 pub fn generate(paths: &[impl AsRef<Path>]) -> Result<String, Error> {
     emit_rust(&load(paths)?)
 }
+
+#[cfg(test)]
+mod tests;
