@@ -41,7 +41,7 @@ fn arm(prefix: &str, x: f64, yaw: f64) -> String {
       <geom name="{p}_base_geom" type="cylinder" size="0.06 0.03" pos="0 0 0.03"/>
       <body name="{p}_link1" pos="0 0 0.06">
         <joint name="{p}_j1" type="hinge" axis="0 0 1" range="-2.9 2.9" limited="true" damping="0.5" armature="0.01"/>
-        <geom name="{p}_link1_geom" type="capsule" fromto="0 0 0 0 0 0.3" size="0.04" mass="2"/>
+        <geom name="{p}_link1_geom" type="capsule" fromto="0 0 0.05 0 0 0.3" size="0.04" mass="2"/>
         <body name="{p}_link2" pos="0 0 0.3">
           <joint name="{p}_j2" type="hinge" axis="0 1 0" range="-2 2" limited="true" damping="0.5" armature="0.01"/>
           <geom name="{p}_link2_geom" type="capsule" fromto="0 0 0 0.3 0 0" size="0.035" mass="1.5"/>

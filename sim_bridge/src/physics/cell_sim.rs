@@ -1,0 +1,453 @@
+//! [`CellSim`]: the cell in physics — arms tracking trajectories, grippers, grasp welds, pieces.
+//!
+//! A `CellSim` owns its [`Model`] (a grasp switches a weld, which in MuJoCo 2.2
+//! is a model field) and one [`Data`]. Each [`CellSim::step`] is
+//! `mj_step1` (kinematics, inertia, bias forces, collisions at the current
+//! state), the servo of every arm ([`super::servo`]), then `mj_step2`.
+//!
+//! Startup and idle behaviour: at construction every arm holds the position it
+//! has in the model (`qpos0`, or what [`CellSim::set_arm_joints`] put there);
+//! it never servos towards zero. A trajectory runs from its start time; before
+//! it the arm holds the trajectory's first position (which
+//! [`CellSim::execute`] has checked is near the measured one), after it the
+//! last. Steady-state stepping allocates nothing.
+
+use std::path::Path;
+
+use super::contacts::{collect, CellContact};
+use super::layout::{ArmSpec, CellLayout};
+use super::servo::{joint_ctrl, ServoGains};
+use super::status::{ArmStatus, GripperCommand, TrajectoryProgress};
+use super::{ArmTrajectory, PhysicsError, Setpoint};
+use crate::mujoco::{Data, Model};
+
+/// Tuning of the simulated cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimOptions {
+    /// Joint servo gains.
+    pub gains: ServoGains,
+    /// How far (rad, any joint) a trajectory's first sample may be from the measured position.
+    pub start_tolerance_rad: f64,
+    /// A closing gripper grasps the nearest piece whose centre is within this
+    /// distance of the gripper-side body of its weld, m.
+    pub grasp_radius_m: f64,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            gains: ServoGains::default(),
+            start_tolerance_rad: 0.05,
+            grasp_radius_m: 0.15,
+        }
+    }
+}
+
+struct Running {
+    trajectory: ArmTrajectory,
+    start_time: f64,
+    id: i64,
+}
+
+struct ArmRuntime {
+    /// Held when no trajectory runs.
+    hold: Vec<f64>,
+    running: Option<Running>,
+    gripper: GripperCommand,
+    /// `(piece, equality)` held by a weld.
+    holding: Option<(usize, usize)>,
+    /// Setpoints of the last step (scratch, one per joint).
+    setpoint: Vec<Setpoint>,
+}
+
+/// The simulated cell (see the module doc).
+pub struct CellSim {
+    model: Model,
+    data: Data,
+    layout: CellLayout,
+    options: SimOptions,
+    arms: Vec<ArmRuntime>,
+}
+
+impl CellSim {
+    /// Loads an MJCF file and finds the arms of `specs` in it.
+    pub fn from_file(
+        path: impl AsRef<Path>,
+        specs: &[ArmSpec],
+        options: SimOptions,
+    ) -> Result<Self, PhysicsError> {
+        Self::new(Model::from_xml_file(path)?, specs, options)
+    }
+
+    /// Builds the cell around a loaded model.
+    pub fn new(model: Model, specs: &[ArmSpec], options: SimOptions) -> Result<Self, PhysicsError> {
+        let layout = CellLayout::discover(&model, specs)?;
+        let mut data = Data::new(&model)?;
+        model.forward(&mut data)?;
+        let arms = layout
+            .arms
+            .iter()
+            .map(|a| ArmRuntime {
+                hold: a.qpos.iter().map(|&i| data.qpos()[i]).collect(),
+                running: None,
+                gripper: GripperCommand::Open,
+                holding: None,
+                setpoint: vec![Setpoint::default(); a.joints.len()],
+            })
+            .collect();
+        let mut sim = CellSim {
+            model,
+            data,
+            layout,
+            options,
+            arms,
+        };
+        for k in 0..sim.arms.len() {
+            sim.apply_fingers(k);
+        }
+        Ok(sim)
+    }
+
+    /// The model (read-only; grasps change it through the sim only).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+    /// The simulation state.
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+    /// What was found in the model.
+    pub fn layout(&self) -> &CellLayout {
+        &self.layout
+    }
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.data.time()
+    }
+    /// Physics timestep, s.
+    pub fn timestep(&self) -> f64 {
+        self.model.timestep()
+    }
+    /// Index of the arm named `name`.
+    pub fn arm_index(&self, name: &str) -> Result<usize, PhysicsError> {
+        self.layout.arm_index(name)
+    }
+    /// Name of body `id` (`body<id>` when unnamed, `?` when out of range).
+    pub fn body_name(&self, id: usize) -> &str {
+        self.layout.body_names.get(id).map_or("?", String::as_str)
+    }
+
+    fn arm_checked(&self, arm: usize) -> Result<(), PhysicsError> {
+        if arm < self.arms.len() {
+            Ok(())
+        } else {
+            Err(PhysicsError::UnknownArm {
+                name: format!("#{arm}"),
+            })
+        }
+    }
+
+    /// Places an arm at `q` at rest and makes it hold there (drops any trajectory).
+    pub fn set_arm_joints(&mut self, arm: usize, q: &[f64]) -> Result<(), PhysicsError> {
+        self.arm_checked(arm)?;
+        let l = &self.layout.arms[arm];
+        if q.len() != l.joints.len() {
+            return Err(PhysicsError::WrongJointCount {
+                arm: l.name.clone(),
+                got: q.len(),
+                expected: l.joints.len(),
+            });
+        }
+        for (i, &v) in q.iter().enumerate() {
+            self.data.qpos_mut()[l.qpos[i]] = v;
+            self.data.qvel_mut()[l.dofs[i]] = 0.0;
+        }
+        let rt = &mut self.arms[arm];
+        rt.hold.copy_from_slice(q);
+        rt.running = None;
+        self.model.forward(&mut self.data)?;
+        Ok(())
+    }
+
+    fn piece(&self, piece: usize) -> Result<&super::layout::PieceLayout, PhysicsError> {
+        self.layout
+            .pieces
+            .get(piece)
+            .ok_or(PhysicsError::UnknownPiece { index: piece })
+    }
+
+    /// Places a piece at `pos` (m) with orientation `quat` (`[w x y z]`), at rest.
+    pub fn set_piece_pose(
+        &mut self,
+        piece: usize,
+        pos: [f64; 3],
+        quat: [f64; 4],
+    ) -> Result<(), PhysicsError> {
+        let p = self.piece(piece)?;
+        let (qa, da) = (p.qpos, p.dof);
+        self.data.qpos_mut()[qa..qa + 3].copy_from_slice(&pos);
+        self.data.qpos_mut()[qa + 3..qa + 7].copy_from_slice(&quat);
+        self.data.qvel_mut()[da..da + 6].fill(0.0);
+        self.model.forward(&mut self.data)?;
+        Ok(())
+    }
+
+    /// A piece's position (m) and orientation (`[w x y z]`), world frame.
+    pub fn piece_pose(&self, piece: usize) -> Result<([f64; 3], [f64; 4]), PhysicsError> {
+        let p = self.piece(piece)?;
+        let q = &self.data.qpos()[p.qpos..p.qpos + 7];
+        Ok(([q[0], q[1], q[2]], [q[3], q[4], q[5], q[6]]))
+    }
+
+    /// Measured joint positions of an arm into `out` (no allocation).
+    pub fn arm_joints_into(&self, arm: usize, out: &mut [f64]) -> Result<(), PhysicsError> {
+        self.arm_checked(arm)?;
+        for (o, &i) in out.iter_mut().zip(&self.layout.arms[arm].qpos) {
+            *o = self.data.qpos()[i];
+        }
+        Ok(())
+    }
+
+    /// Starts tracking `trajectory` on `arm`, its time 0 at simulated time `start_time`.
+    ///
+    /// Refused (the arm keeps what it was doing) when the joint count differs,
+    /// a sample breaks a joint limit, or the first sample is more than
+    /// `start_tolerance_rad` from the measured position.
+    pub fn execute(
+        &mut self,
+        arm: usize,
+        trajectory: ArmTrajectory,
+        start_time: f64,
+        id: i64,
+    ) -> Result<(), PhysicsError> {
+        self.arm_checked(arm)?;
+        let l = &self.layout.arms[arm];
+        let name = || l.name.clone();
+        if trajectory.dof() != l.joints.len() {
+            return Err(PhysicsError::WrongJointCount {
+                arm: name(),
+                got: trajectory.dof(),
+                expected: l.joints.len(),
+            });
+        }
+        if !start_time.is_finite() {
+            return Err(PhysicsError::Malformed {
+                reason: format!("start time {start_time}"),
+            });
+        }
+        for (s, &time) in trajectory.times().iter().enumerate() {
+            for (j, (&v, &(min, max))) in
+                trajectory.position_row(s).iter().zip(&l.limits).enumerate()
+            {
+                if v < min || v > max {
+                    return Err(PhysicsError::OutOfLimit {
+                        arm: name(),
+                        joint: j,
+                        time,
+                        value: v,
+                        min,
+                        max,
+                    });
+                }
+            }
+        }
+        let (mut worst, mut gap) = (0, 0.0);
+        for (j, (&qa, &s)) in l.qpos.iter().zip(trajectory.position_row(0)).enumerate() {
+            let d = (self.data.qpos()[qa] - s).abs();
+            if d > gap {
+                (worst, gap) = (j, d);
+            }
+        }
+        if gap > self.options.start_tolerance_rad {
+            return Err(PhysicsError::StartsAway {
+                arm: name(),
+                joint: worst,
+                distance: gap,
+                tolerance: self.options.start_tolerance_rad,
+            });
+        }
+        self.arms[arm].running = Some(Running {
+            trajectory,
+            start_time,
+            id,
+        });
+        Ok(())
+    }
+
+    fn apply_fingers(&mut self, arm: usize) {
+        let close = self.arms[arm].gripper == GripperCommand::Close;
+        for &(a, open, closed) in &self.layout.arms[arm].fingers {
+            self.data.ctrl_mut()[a] = if close { closed } else { open };
+        }
+    }
+
+    /// Opens or closes a gripper. Closing grasps the nearest piece in reach
+    /// (see [`SimOptions::grasp_radius_m`]) that is not held by another arm,
+    /// switching its weld on at the current relative pose; opening releases.
+    /// Returns the piece now held, if any.
+    pub fn gripper(
+        &mut self,
+        arm: usize,
+        command: GripperCommand,
+    ) -> Result<Option<usize>, PhysicsError> {
+        self.arm_checked(arm)?;
+        self.arms[arm].gripper = command;
+        self.apply_fingers(arm);
+        match command {
+            GripperCommand::Open => {
+                if let Some((_, eq)) = self.arms[arm].holding.take() {
+                    self.model.set_eq_active(eq, false)?;
+                }
+                Ok(None)
+            }
+            GripperCommand::Close => {
+                if let Some((piece, _)) = self.arms[arm].holding {
+                    return Ok(Some(piece));
+                }
+                self.model.kinematics(&mut self.data)?;
+                let mut best: Option<(f64, usize, usize)> = None;
+                for &(piece, eq, body) in &self.layout.arms[arm].grasp_welds {
+                    if self
+                        .arms
+                        .iter()
+                        .any(|a| a.holding.map(|h| h.0) == Some(piece))
+                    {
+                        continue;
+                    }
+                    let g = self.data.xpos(body)?;
+                    let p = self.data.xpos(self.layout.pieces[piece].body)?;
+                    let d = ((g[0] - p[0]).powi(2) + (g[1] - p[1]).powi(2) + (g[2] - p[2]).powi(2))
+                        .sqrt();
+                    if d <= self.options.grasp_radius_m && best.is_none_or(|b| d < b.0) {
+                        best = Some((d, piece, eq));
+                    }
+                }
+                if let Some((_, piece, eq)) = best {
+                    self.model.activate_weld_in_place(&mut self.data, eq)?;
+                    self.arms[arm].holding = Some((piece, eq));
+                    tracing::debug!(arm = %self.layout.arms[arm].name, piece = %self.layout.pieces[piece].name, "grasp");
+                }
+                Ok(best.map(|b| b.1))
+            }
+        }
+    }
+
+    /// One physics step: state-dependent terms, servo of every arm, integration.
+    pub fn step(&mut self) -> Result<(), PhysicsError> {
+        self.model.step1(&mut self.data)?;
+        let (kp, kd) = self.options.gains.per_unit_inertia();
+        let t = self.data.time();
+        let madr = self.model.dof_Madr();
+        for (rt, l) in self.arms.iter_mut().zip(&self.layout.arms) {
+            match &rt.running {
+                Some(r) => r.trajectory.sample_into(t - r.start_time, &mut rt.setpoint),
+                None => {
+                    for (s, &h) in rt.setpoint.iter_mut().zip(&rt.hold) {
+                        *s = Setpoint {
+                            q: h,
+                            qd: 0.0,
+                            qdd: 0.0,
+                        };
+                    }
+                }
+            }
+            for i in 0..l.joints.len() {
+                let dof = l.dofs[i];
+                let inertia = madr
+                    .get(dof)
+                    .and_then(|&a| self.data.qm().get(a.max(0) as usize))
+                    .copied()
+                    .unwrap_or(1.0);
+                let u = joint_ctrl(
+                    kp,
+                    kd,
+                    self.data.qpos()[l.qpos[i]],
+                    self.data.qvel()[dof],
+                    rt.setpoint[i],
+                    inertia,
+                    self.data.qfrc_bias()[dof],
+                    l.gear[i],
+                    l.ctrl_range[i],
+                );
+                self.data.ctrl_mut()[l.actuators[i]] = u;
+            }
+        }
+        self.model.step2(&mut self.data)?;
+        Ok(())
+    }
+
+    /// Steps until the simulated time reaches `time` (to within half a step); returns the steps taken.
+    pub fn run_until(&mut self, time: f64) -> Result<usize, PhysicsError> {
+        let half = 0.5 * self.model.timestep();
+        let mut n = 0;
+        while self.data.time() + half < time {
+            self.step()?;
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    /// The classified contacts of the last step's collision pass into `out` (cleared first).
+    pub fn contacts_into(&self, out: &mut Vec<CellContact>) {
+        collect(&self.model, &self.data, &self.layout, out);
+    }
+
+    /// The classified contacts of the last step's collision pass.
+    pub fn contacts(&self) -> Vec<CellContact> {
+        let mut v = Vec::new();
+        self.contacts_into(&mut v);
+        v
+    }
+
+    /// Progress of an arm's trajectory at the current time.
+    pub fn progress(&self, arm: usize) -> Option<TrajectoryProgress> {
+        let r = self.arms.get(arm)?.running.as_ref()?;
+        let elapsed = self.data.time() - r.start_time - r.trajectory.start_time();
+        let duration = r.trajectory.duration();
+        let fraction = if duration > 0.0 {
+            (elapsed / duration).clamp(0.0, 1.0)
+        } else if elapsed >= 0.0 {
+            1.0
+        } else {
+            0.0
+        };
+        Some(TrajectoryProgress {
+            id: r.id,
+            start_time: r.start_time,
+            elapsed,
+            duration,
+            fraction,
+            finished: elapsed >= duration,
+        })
+    }
+
+    /// The piece an arm holds, if any.
+    pub fn holding(&self, arm: usize) -> Option<usize> {
+        self.arms.get(arm)?.holding.map(|h| h.0)
+    }
+
+    /// Everything the cell reports about an arm (allocates its vectors).
+    pub fn arm_status(&self, arm: usize) -> Result<ArmStatus, PhysicsError> {
+        self.arm_checked(arm)?;
+        let l = &self.layout.arms[arm];
+        let rt = &self.arms[arm];
+        let q_setpoint = match &rt.running {
+            Some(r) => {
+                let mut s = vec![Setpoint::default(); l.joints.len()];
+                r.trajectory
+                    .sample_into(self.data.time() - r.start_time, &mut s);
+                s.iter().map(|s| s.q).collect()
+            }
+            None => rt.hold.clone(),
+        };
+        Ok(ArmStatus {
+            time: self.data.time(),
+            q: l.qpos.iter().map(|&i| self.data.qpos()[i]).collect(),
+            qd: l.dofs.iter().map(|&i| self.data.qvel()[i]).collect(),
+            q_setpoint,
+            trajectory: self.progress(arm),
+            gripper: rt.gripper,
+            holding: self.holding(arm),
+        })
+    }
+}
