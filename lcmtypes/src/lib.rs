@@ -13,7 +13,9 @@
 //! and `double p[n][7]` is `Vec<[f64; 7]>`). A variable array's size member
 //! stays an ordinary field: [`Message::encode`] refuses (with
 //! [`EncodeError::Length`]) a value whose `Vec` lengths disagree with it, so
-//! nothing inconsistent ever reaches the wire.
+//! nothing inconsistent ever reaches the wire. (`Default` gives empty `Vec`s,
+//! so a type with a fixed dimension above 32 encodes only once it is filled;
+//! none of the project's types has one.)
 #![warn(missing_docs)]
 
 pub mod channels;

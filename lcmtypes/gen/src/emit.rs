@@ -5,6 +5,8 @@
 //! a fixed dimension of at most [`MAX_RUST_ARRAY`] elements becomes a Rust
 //! array `[T; N]`, a larger fixed dimension or a variable one a `Vec<T>`
 //! (a larger fixed one is length-checked at encode time like a variable one).
+//! Package `a.b` becomes module `a_b`; a member named like a Rust keyword
+//! becomes a raw identifier (`r#type`).
 
 use crate::ast::{ConstValue, Dim, Primitive, Struct, TypeRef};
 use crate::emit_codec::{build_body, encode_body, Mode};

@@ -28,6 +28,15 @@ proptest! {
     }
 
     #[test]
+    fn random_bytes_are_an_error(bytes in proptest::collection::vec(any::<u8>(), 0..256)) {
+        for t in crate::TYPES {
+            if bytes.len() < 8 || bytes[..8] != t.fingerprint.to_be_bytes() {
+                prop_assert!((t.describe)(&bytes).is_err(), "{}", t.name);
+            }
+        }
+    }
+
+    #[test]
     fn random_bytes_after_a_valid_fingerprint_never_panic(tail in proptest::collection::vec(any::<u8>(), 0..256)) {
         for t in crate::TYPES {
             let mut buf = t.fingerprint.to_be_bytes().to_vec();
