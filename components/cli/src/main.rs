@@ -2,6 +2,7 @@
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod launch_cmd;
 mod spy;
 mod types;
 
@@ -18,6 +19,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Start every process of a cell from a launch file and supervise them.
+    Launch(launch_cmd::Args),
     /// Run the project's benchmarks and print a table of medians.
     Bench(bench::Args),
     /// List every message type with its LCM fingerprint.
@@ -29,6 +32,7 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Launch(a) => launch_cmd::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Types => types::run(),
         Command::Spy(a) => spy::run(a),

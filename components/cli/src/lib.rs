@@ -1,0 +1,4 @@
+//! The library behind the `tma` command line, so tests drive the same code.
+#![warn(missing_docs)]
+
+pub mod launch;
