@@ -4,8 +4,11 @@
 //!   step, names, contacts, equality toggles, error hooks).
 //! * [`physics`]: the cell in physics as a library (no I/O): joint-trajectory
 //!   tracking, grippers, grasp welds, classified contacts.
-//! * [`benches`]: this crate's entries for `tma bench`.
+//! * [`benches`]: this crate's entries for `tma bench` (`sim_step`; `sim_realtime_factor` = dt / its median).
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod mujoco;
 pub mod physics;
+
+pub use bench::benches;

@@ -253,3 +253,23 @@ fn grasp_carries_a_piece_and_release_drops_it_on_the_table() {
         dropped[2]
     );
 }
+
+#[test]
+fn the_step_bench_advances_the_simulation_and_reports_a_realtime_factor() {
+    let mut b = tma_sim_bridge::bench::step_bench(sim());
+    assert_eq!(b.name, "sim_step");
+    let m = tma_bench::measure(
+        &mut b,
+        tma_bench::Budget {
+            time: std::time::Duration::from_millis(200),
+            max_runs: 2000,
+            min_runs: 5,
+        },
+    );
+    assert!(m.runs >= 5 && m.median_us > 0.0);
+    let factor = tma_sim_bridge::bench::realtime_factor(0.002, m.median_us);
+    assert!(
+        factor.is_finite() && factor > 1.0,
+        "the small fixture runs faster than real time: {factor}"
+    );
+}
