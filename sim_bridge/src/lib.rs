@@ -12,3 +12,4 @@ pub mod mujoco;
 pub mod physics;
 
 pub use bench::benches;
+pub mod render;

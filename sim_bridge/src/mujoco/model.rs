@@ -178,6 +178,20 @@ impl Model {
         unsafe { self.ptr.as_mut() }
     }
 
+    /// Sets the offscreen framebuffer size the renderer will allocate
+    /// (`vis.global.offwidth/offheight`), pixels.
+    pub fn set_offscreen_size(&mut self, width: u32, height: u32) {
+        let g = &mut self.raw_mut().vis.global;
+        g.offwidth = i32::try_from(width).unwrap_or(i32::MAX);
+        g.offheight = i32::try_from(height).unwrap_or(i32::MAX);
+    }
+
+    /// Centre (m) and extent (m) of the model, as MuJoCo's statistics give them.
+    pub fn extent(&self) -> ([f64; 3], f64) {
+        let s = &self.raw().stat;
+        (s.center, s.extent)
+    }
+
     pub(crate) fn as_ptr(&self) -> *const sys::mjModel {
         self.ptr.as_ptr()
     }
