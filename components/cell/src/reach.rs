@@ -1,0 +1,176 @@
+//! Reachability: an IK solution within joint limits that is clear of the
+//! environment (by `safety.environment_margin_m`) and of self-collision.
+//!
+//! [`Cell::reach`] answers for one world TCP pose (nearest solution to a seed);
+//! [`Cell::reach_piece`] for a piece's pick or place pose, trying the grasp
+//! rotated by half a turn too (pieces are boxes, symmetric under 180°).
+
+use crate::arm_model::JointVector;
+use crate::cell::{Arm, Cell};
+use crate::collision::Contact;
+use crate::frame::Frame;
+use crate::ik::{joint_distance, IkFailure, IkSolution};
+use crate::simple_round::PlanarPose;
+use std::f64::consts::PI;
+
+/// Why an arm cannot take a pose.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Unreachable {
+    /// No IK solution (out of reach or joint limits).
+    Ik(IkFailure),
+    /// Every solution within limits collides; the contact of the one nearest the seed.
+    Collision(Contact),
+}
+
+impl std::fmt::Display for Unreachable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Unreachable::Ik(e) => e.fmt(f),
+            Unreachable::Collision(c) => {
+                write!(
+                    f,
+                    "every IK solution collides ({} with {}, {:.3} m)",
+                    c.link_a, c.link_b, c.distance
+                )
+            }
+        }
+    }
+}
+
+/// Arm-angle steps tried when the nearest solution collides.
+const FALLBACK_STEPS: usize = 36;
+
+impl Cell {
+    /// The collision-free IK solution for world TCP pose `tcp` nearest `seed`.
+    pub fn reach(
+        &self,
+        arm: &Arm,
+        tcp: &Frame,
+        seed: &JointVector,
+    ) -> Result<IkSolution, Unreachable> {
+        let local = arm.base.inverse().compose(tcp);
+        let first = arm
+            .model
+            .ik_nearest(&local, seed)
+            .map_err(Unreachable::Ik)?;
+        let contact = match self.check_static(arm, &first.q, None) {
+            Ok(()) => return Ok(first),
+            Err(c) => c,
+        };
+        let mut all = arm
+            .model
+            .ik_all(&local, FALLBACK_STEPS, seed)
+            .map_err(Unreachable::Ik)?;
+        all.sort_by(|a, b| joint_distance(&a.q, seed).total_cmp(&joint_distance(&b.q, seed)));
+        all.into_iter()
+            .find(|s| self.check_static(arm, &s.q, None).is_ok())
+            .ok_or(Unreachable::Collision(contact))
+    }
+
+    /// Whether `arm` reaches world TCP pose `tcp` (from its home as seed).
+    pub fn reachable(&self, arm: &Arm, tcp: &Frame) -> bool {
+        self.reach(arm, tcp, &arm.home).is_ok()
+    }
+
+    /// Reaches the grasp pose of a piece lying at `pose`, and its approach pose
+    /// above; tries the yaw and the yaw + π. Returns the grasp solution and the yaw used.
+    pub fn reach_piece(
+        &self,
+        arm: &Arm,
+        pose: &PlanarPose,
+        seed: &JointVector,
+    ) -> Result<(IkSolution, f64), Unreachable> {
+        let mut first_err = None;
+        for yaw in [pose.yaw, pose.yaw + PI] {
+            let yaw = (yaw + PI).rem_euclid(2.0 * PI) - PI;
+            let attempt = self
+                .reach(arm, &self.approach_pose(pose.x, pose.y, yaw), seed)
+                .and_then(|above| self.reach(arm, &self.grasp_pose(pose.x, pose.y, yaw), &above.q));
+            match attempt {
+                Ok(s) => return Ok((s, yaw)),
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                }
+            }
+        }
+        Err(first_err.unwrap_or(Unreachable::Ik(IkFailure::JointLimits)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cell::tests::cell;
+
+    #[test]
+    fn centre_reachable_by_both_far_side_by_one() {
+        let c = cell();
+        let centre = PlanarPose {
+            x: 0.0,
+            y: 0.0,
+            yaw: 0.3,
+        };
+        for arm in &c.arms {
+            assert!(
+                c.reach_piece(arm, &centre, &arm.home).is_ok(),
+                "{} misses the centre",
+                arm.name
+            );
+        }
+        // Near the right base only the left arm reaches: the right one cannot
+        // fold its wrist that close to its shoulder.
+        let right_end = PlanarPose {
+            x: 0.22,
+            y: 0.0,
+            yaw: 0.0,
+        };
+        let (Ok(l), Ok(r)) = (c.arm("left"), c.arm("right")) else {
+            panic!("arms")
+        };
+        let miss = c.reach_piece(r, &right_end, &r.home);
+        assert!(
+            matches!(miss, Err(Unreachable::Ik(IkFailure::OutOfReach { .. }))),
+            "{miss:?}"
+        );
+        assert!(c.reach_piece(l, &right_end, &l.home).is_ok());
+    }
+
+    #[test]
+    fn every_slot_is_reachable_by_both_arms() {
+        let c = cell();
+        for s in &c.config.slots {
+            for arm in &c.arms {
+                let p = PlanarPose {
+                    x: s.x,
+                    y: s.y,
+                    yaw: s.yaw,
+                };
+                let r = c.reach_piece(arm, &p, &arm.home);
+                assert!(
+                    r.is_ok(),
+                    "{} cannot reach slot {}: {}",
+                    arm.name,
+                    s.id,
+                    r.err().map(|e| e.to_string()).unwrap_or_default()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_pose_inside_the_table_collides() {
+        let c = cell();
+        let arm = &c.arms[0];
+        let sunk = crate::cell::top_down(0.0, 0.0, -0.02, 0.0);
+        let r = c.reach(arm, &sunk, &arm.home);
+        assert!(
+            matches!(&r, Err(Unreachable::Collision(k)) if k.link_b == "table"),
+            "{r:?}"
+        );
+        assert!(r
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+            .contains("collides"));
+    }
+}
