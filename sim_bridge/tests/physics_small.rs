@@ -39,7 +39,22 @@ fn layout_finds_arms_fingers_pieces_and_welds() {
         assert_eq!(arm.fingers.len(), 2, "{}", arm.name);
         assert_eq!(arm.grasp_welds.len(), 2, "{}", arm.name);
         assert_eq!(arm.limits[1], (-2.0, 2.0));
+        assert_eq!(
+            arm.fingers[0].1..=arm.fingers[0].2,
+            0.0..=-0.025,
+            "open at the upper end, closed at the lower"
+        );
     }
+    let model = Model::from_xml_str(&common::two_arms()).expect("fixture loads");
+    let flipped = [ArmSpec::new("left", "left_base", "left_hand").fingers_close_at_upper()];
+    let f = CellSim::new(model, &flipped, SimOptions::default()).expect("layout");
+    assert_eq!(
+        (
+            f.layout().arms[0].fingers[0].1,
+            f.layout().arms[0].fingers[0].2
+        ),
+        (-0.025, 0.0)
+    );
     assert_eq!(
         l.pieces.iter().map(|p| p.name.as_str()).collect::<Vec<_>>(),
         ["piece_red", "piece_blue"]
@@ -121,6 +136,7 @@ fn a_trajectory_is_tracked_within_tolerance_and_on_time() {
             finished_at = Some(s.time());
         }
     }
+    println!("fixture tracking: worst {worst:.2e} rad while moving");
     // Stated tolerances: 0.01 rad while moving, 1 mrad settled, done within one step of plan.
     assert!(worst < 0.01, "tracking error {worst} rad");
     let st = s.arm_status(0).expect("status");
@@ -268,6 +284,10 @@ fn the_step_bench_advances_the_simulation_and_reports_a_realtime_factor() {
     );
     assert!(m.runs >= 5 && m.median_us > 0.0);
     let factor = tma_sim_bridge::bench::realtime_factor(0.002, m.median_us);
+    println!(
+        "fixture sim_step median {:.1} us, realtime factor {factor:.0}x",
+        m.median_us
+    );
     assert!(
         factor.is_finite() && factor > 1.0,
         "the small fixture runs faster than real time: {factor}"

@@ -6,8 +6,9 @@
 //!   gripper's, in tree order; each must be driven by exactly one `<general>`
 //!   torque motor (fixed gain, no bias, no dynamics) — the PD and the gravity
 //!   compensation are computed in code, since 2.2 has no `gravcomp`;
-//! * the fingers: actuators on joints inside the gripper subtree; open is the
-//!   upper end of their `ctrlrange`, closed the lower;
+//! * the fingers: actuators on joints inside the gripper subtree; closed is
+//!   the lower end of their `ctrlrange` and open the upper, or the other way
+//!   round with [`ArmSpec::fingers_close_at_upper`];
 //! * the pieces: free-jointed children of the world;
 //! * grasp welds: weld equalities between a body of an arm's gripper and a
 //!   piece (MuJoCo 2.2 cannot add constraints at run time, so the MJCF must
@@ -27,6 +28,9 @@ pub struct ArmSpec {
     pub base_body: String,
     /// The gripper's root body; its subtree is the gripper (part of the arm).
     pub gripper_body: String,
+    /// Whether the fingers close towards the upper end of their actuators'
+    /// `ctrlrange` (default: towards the lower end; open is the other end).
+    pub fingers_close_at_upper: bool,
 }
 
 impl ArmSpec {
@@ -36,7 +40,14 @@ impl ArmSpec {
             name: name.into(),
             base_body: base_body.into(),
             gripper_body: gripper_body.into(),
+            fingers_close_at_upper: false,
         }
+    }
+
+    /// The same arm with fingers that close towards the upper end of their `ctrlrange`.
+    pub fn fingers_close_at_upper(mut self) -> Self {
+        self.fingers_close_at_upper = true;
+        self
     }
 
     /// The naming of `tma-cell`'s generated MJCF: bodies `<arm>_link0` (base)
@@ -321,7 +332,7 @@ impl CellLayout {
                     for a in actuator_of(j) {
                         if model.actuator_ctrllimited()[a] == 0 {
                             return Err(structure(format!(
-                                "finger actuator {} needs a ctrlrange (upper end open, lower end closed)",
+                                "finger actuator {} needs a ctrlrange (one end open, the other closed)",
                                 aname(a)
                             )));
                         }
@@ -329,7 +340,12 @@ impl CellLayout {
                             model.actuator_ctrlrange()[2 * a],
                             model.actuator_ctrlrange()[2 * a + 1],
                         );
-                        arm.fingers.push((a, hi, lo));
+                        let (open, closed) = if spec.fingers_close_at_upper {
+                            (lo, hi)
+                        } else {
+                            (hi, lo)
+                        };
+                        arm.fingers.push((a, open, closed));
                     }
                 }
                 _ => {}
