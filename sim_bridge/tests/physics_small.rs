@@ -11,10 +11,14 @@ use tma_sim_bridge::physics::{
 const HOME: [f64; 3] = [0.0, -0.8, 1.6];
 
 fn sim() -> CellSim {
-    let model = Model::from_xml_str(&common::two_arms()).expect("fixture loads");
+    sim_from(&common::two_arms())
+}
+
+fn sim_from(xml: &str) -> CellSim {
+    let model = Model::from_xml_str(xml).expect("fixture loads");
     let specs = [
-        ArmSpec::new("left", "left_base", "left_hand"),
-        ArmSpec::new("right", "right_base", "right_hand"),
+        ArmSpec::new("left", "left_base", "left_hand").with_tcp_site("left_tcp"),
+        ArmSpec::new("right", "right_base", "right_hand").with_tcp_site("right_tcp"),
     ];
     let mut s = CellSim::new(model, &specs, SimOptions::default()).expect("layout");
     s.set_arm_joints(0, &HOME).expect("left home");
@@ -72,17 +76,17 @@ fn layout_finds_arms_fingers_pieces_and_welds() {
 }
 
 #[test]
-fn a_model_with_position_servos_on_the_arm_is_refused_with_the_actuator_named() {
+fn a_model_with_velocity_servos_on_the_arm_is_refused_with_the_actuator_named() {
     let xml = common::two_arms().replace(
         r#"<general name="left_a2" joint="left_j2" ctrllimited="true" ctrlrange="-150 150"/>"#,
-        r#"<position name="left_a2" joint="left_j2" kp="100"/>"#,
+        r#"<velocity name="left_a2" joint="left_j2" kv="100"/>"#,
     );
     let model = Model::from_xml_str(&xml).expect("loads");
     let specs = [ArmSpec::new("left", "left_base", "left_hand")];
     match CellSim::new(model, &specs, SimOptions::default()) {
         Err(PhysicsError::Structure { reason }) => assert!(reason.contains("left_a2"), "{reason}"),
         Err(e) => panic!("unexpected {e}"),
-        Ok(_) => panic!("a position servo on an arm joint must be refused"),
+        Ok(_) => panic!("a velocity servo on an arm joint must be refused"),
     }
 }
 
@@ -117,8 +121,20 @@ fn arms_hold_their_start_position_against_gravity_and_pieces_settle() {
 }
 
 #[test]
-fn a_trajectory_is_tracked_within_tolerance_and_on_time() {
-    let mut s = sim();
+fn a_trajectory_is_tracked_within_tolerance_and_on_time_with_torque_motors() {
+    track(sim());
+}
+
+#[test]
+fn a_trajectory_is_tracked_within_tolerance_and_on_time_with_position_servos() {
+    let s = sim_from(&common::two_arms_position_servos());
+    assert!(
+        matches!(s.layout().arms[0].drives[0], tma_sim_bridge::physics::servo::Drive::Position { kp, .. } if kp == 800.0)
+    );
+    track(s);
+}
+
+fn track(mut s: CellSim) {
     let goal = [0.8, -0.4, 1.2];
     let duration = 2.0;
     let traj = ArmTrajectory::smooth_move(&HOME, &goal, duration, 41).expect("trajectory");

@@ -21,6 +21,7 @@ pub struct Data {
     nv: usize,
     nu: usize,
     nbody: usize,
+    nsite: usize,
     nm: usize,
     poisoned: bool,
 }
@@ -60,6 +61,7 @@ impl Data {
             nv: count(m.nv),
             nu: count(m.nu),
             nbody: count(m.nbody),
+            nsite: count(m.nsite),
             nm: count(m.nM),
             poisoned: false,
         })
@@ -137,20 +139,32 @@ impl Data {
         unsafe { slice(self.raw().qM, self.nm) }
     }
 
-    fn body_row<const W: usize>(&self, p: *const f64, body: usize) -> Result<[f64; W], MjError> {
-        if body >= self.nbody {
-            return Err(MjError::BadId {
-                kind: "body",
-                id: body,
-                count: self.nbody,
-            });
+    fn row<const W: usize>(
+        p: *const f64,
+        kind: &'static str,
+        n: usize,
+        id: usize,
+    ) -> Result<[f64; W], MjError> {
+        if id >= n {
+            return Err(MjError::BadId { kind, id, count: n });
         }
-        // SAFETY: the array holds `nbody * W` values; read-only borrow.
-        let all = unsafe { slice(p, self.nbody * W) };
+        // SAFETY: the caller passes an array of `n * W` values owned by this
+        // data; it is only read, under a shared borrow of the data.
+        let all = unsafe { slice(p, n * W) };
         let mut out = [0.0; W];
-        out.copy_from_slice(&all[body * W..(body + 1) * W]);
+        out.copy_from_slice(&all[id * W..(id + 1) * W]);
         Ok(out)
     }
+
+    fn body_row<const W: usize>(&self, p: *const f64, body: usize) -> Result<[f64; W], MjError> {
+        Self::row::<W>(p, "body", self.nbody, body)
+    }
+
+    /// World position of a site, metres, as of the last kinematics pass.
+    pub fn site_xpos(&self, site: usize) -> Result<[f64; 3], MjError> {
+        Self::row::<3>(self.raw().site_xpos, "site", self.nsite, site)
+    }
+
     /// World position of a body frame, metres, as of the last kinematics pass.
     pub fn xpos(&self, body: usize) -> Result<[f64; 3], MjError> {
         self.body_row::<3>(self.raw().xpos, body)

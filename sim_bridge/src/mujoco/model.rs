@@ -326,6 +326,12 @@ impl Model {
         actuator_biastype: i32, nu, 1);
     model_array!(/// Gain parameters, `mjNGAIN` per actuator.
         actuator_gainprm: f64, nu, sys::mjNGAIN as usize);
+    model_array!(
+        /// Bias parameters, `mjNBIAS` per actuator.
+        actuator_biasprm: f64,
+        nu,
+        sys::mjNBIAS as usize
+    );
     model_array!(/// Actuator gear, 6 per actuator.
         actuator_gear: f64, nu, 6);
     model_array!(/// Whether each actuator's control is clamped.

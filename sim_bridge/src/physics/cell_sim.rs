@@ -16,7 +16,7 @@ use std::path::Path;
 
 use super::contacts::{collect, CellContact};
 use super::layout::{ArmSpec, CellLayout};
-use super::servo::{joint_ctrl, ServoGains};
+use super::servo::{joint_ctrl, position_feedforward, Drive, ServoGains};
 use super::status::{ArmStatus, GripperCommand, TrajectoryProgress};
 use super::{ArmTrajectory, PhysicsError, Setpoint};
 use crate::mujoco::{Data, Model};
@@ -29,7 +29,8 @@ pub struct SimOptions {
     /// How far (rad, any joint) a trajectory's first sample may be from the measured position.
     pub start_tolerance_rad: f64,
     /// A closing gripper grasps the nearest piece whose centre is within this
-    /// distance of the gripper-side body of its weld, m.
+    /// distance of the arm's TCP site (or, without one, of the gripper-side
+    /// body of its weld), m.
     pub grasp_radius_m: f64,
 }
 
@@ -38,7 +39,7 @@ impl Default for SimOptions {
         SimOptions {
             gains: ServoGains::default(),
             start_tolerance_rad: 0.05,
-            grasp_radius_m: 0.15,
+            grasp_radius_m: 0.05,
         }
     }
 }
@@ -314,7 +315,10 @@ impl CellSim {
                     {
                         continue;
                     }
-                    let g = self.data.xpos(body)?;
+                    let g = match self.layout.arms[arm].tcp_site {
+                        Some(site) => self.data.site_xpos(site)?,
+                        None => self.data.xpos(body)?,
+                    };
                     let p = self.data.xpos(self.layout.pieces[piece].body)?;
                     let d = ((g[0] - p[0]).powi(2) + (g[1] - p[1]).powi(2) + (g[2] - p[2]).powi(2))
                         .sqrt();
@@ -358,18 +362,26 @@ impl CellSim {
                     .and_then(|&a| self.data.qm().get(a.max(0) as usize))
                     .copied()
                     .unwrap_or(1.0);
-                let u = joint_ctrl(
-                    kp,
-                    kd,
-                    self.data.qpos()[l.qpos[i]],
-                    self.data.qvel()[dof],
-                    rt.setpoint[i],
-                    inertia,
-                    self.data.qfrc_bias()[dof],
-                    l.gear[i],
-                    l.ctrl_range[i],
-                );
-                self.data.ctrl_mut()[l.actuators[i]] = u;
+                let target = rt.setpoint[i];
+                let bias = self.data.qfrc_bias()[dof];
+                let (ctrl, applied) = match l.drives[i] {
+                    Drive::Torque { gain } => {
+                        let q = self.data.qpos()[l.qpos[i]];
+                        let qd = self.data.qvel()[dof];
+                        let u =
+                            joint_ctrl(kp, kd, q, qd, target, inertia, bias, gain, l.ctrl_range[i]);
+                        (u, 0.0)
+                    }
+                    Drive::Position { kv, .. } => {
+                        let u = match l.ctrl_range[i] {
+                            Some((lo, hi)) => target.q.clamp(lo, hi),
+                            None => target.q,
+                        };
+                        (u, position_feedforward(kv, target, inertia, bias))
+                    }
+                };
+                self.data.ctrl_mut()[l.actuators[i]] = ctrl;
+                self.data.qfrc_applied_mut()[dof] = applied;
             }
         }
         self.model.step2(&mut self.data)?;

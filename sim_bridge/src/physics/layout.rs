@@ -4,8 +4,9 @@
 //! gripper root. Everything else is discovered:
 //! * the arm's joints: hinge/slide joints in the base's subtree outside the
 //!   gripper's, in tree order; each must be driven by exactly one `<general>`
-//!   torque motor (fixed gain, no bias, no dynamics) — the PD and the gravity
-//!   compensation are computed in code, since 2.2 has no `gravcomp`;
+//!   actuator that is a position servo or a torque motor ([`Drive`]); gravity
+//!   compensation is computed in code, since 2.2 has no `gravcomp`;
+//! * the TCP: an optional site ([`ArmSpec::tcp_site`]) from which grasp reach is measured;
 //! * the fingers: actuators on joints inside the gripper subtree; closed is
 //!   the lower end of their `ctrlrange` and open the upper, or the other way
 //!   round with [`ArmSpec::fingers_close_at_upper`];
@@ -17,6 +18,7 @@
 
 use crate::mujoco::{Model, ObjType};
 
+use super::servo::Drive;
 use super::PhysicsError;
 
 /// How to find one arm in the model.
@@ -31,6 +33,8 @@ pub struct ArmSpec {
     /// Whether the fingers close towards the upper end of their actuators'
     /// `ctrlrange` (default: towards the lower end; open is the other end).
     pub fingers_close_at_upper: bool,
+    /// The tool-centre-point site; grasp reach is measured from it (else from the weld's gripper body).
+    pub tcp_site: Option<String>,
 }
 
 impl ArmSpec {
@@ -41,7 +45,14 @@ impl ArmSpec {
             base_body: base_body.into(),
             gripper_body: gripper_body.into(),
             fingers_close_at_upper: false,
+            tcp_site: None,
         }
+    }
+
+    /// The same arm with a TCP site.
+    pub fn with_tcp_site(mut self, site: &str) -> Self {
+        self.tcp_site = Some(site.into());
+        self
     }
 
     /// The same arm with fingers that close towards the upper end of their `ctrlrange`.
@@ -50,10 +61,13 @@ impl ArmSpec {
         self
     }
 
-    /// The naming of `tma-cell`'s generated MJCF: bodies `<arm>_link0` (base)
-    /// and `<arm>_palm` (gripper root).
+    /// The naming of `tma-cell`'s generated MJCF (`tma_cell::mjcf`): bodies
+    /// `<arm>_link0` (base) and `<arm>_palm` (gripper root), site `<arm>_tcp`,
+    /// fingers 0 = open (closing towards the upper end).
     pub fn standard(name: &str) -> Self {
         Self::new(name, &format!("{name}_link0"), &format!("{name}_palm"))
+            .fingers_close_at_upper()
+            .with_tcp_site(&format!("{name}_tcp"))
     }
 }
 
@@ -81,16 +95,18 @@ pub struct ArmLayout {
     pub qpos: Vec<usize>,
     /// `qvel` index of each joint.
     pub dofs: Vec<usize>,
-    /// The torque motor of each joint.
+    /// The actuator of each joint.
     pub actuators: Vec<usize>,
-    /// Each motor's gear (torque = gear · ctrl).
-    pub gear: Vec<f64>,
+    /// How each actuator drives its joint.
+    pub drives: Vec<Drive>,
     /// Each motor's control range, when limited.
     pub ctrl_range: Vec<Option<(f64, f64)>>,
     /// Joint limits `(min, max)`, rad; infinite when the joint is unlimited.
     pub limits: Vec<(f64, f64)>,
     /// Finger actuators with their (open, closed) controls.
     pub fingers: Vec<(usize, f64, f64)>,
+    /// The TCP site, if the spec names one.
+    pub tcp_site: Option<usize>,
     /// Grasp welds of this arm: `(piece index, equality id, gripper-side body)`.
     pub grasp_welds: Vec<(usize, usize, usize)>,
 }
@@ -265,11 +281,15 @@ impl CellLayout {
             qpos: vec![],
             dofs: vec![],
             actuators: vec![],
-            gear: vec![],
+            drives: vec![],
             ctrl_range: vec![],
             limits: vec![],
             fingers: vec![],
             grasp_welds: vec![],
+            tcp_site: match &spec.tcp_site {
+                Some(site) => Some(model.require(ObjType::Site, site)?),
+                None => None,
+            },
         };
         for j in 0..model.njnt() {
             let ty = model.jnt_type()[j];
@@ -285,24 +305,14 @@ impl CellLayout {
                     let acts = actuator_of(j);
                     let [a] = acts[..] else {
                         return Err(structure(format!(
-                            "arm {} joint {} has {} actuators, needs exactly one torque motor",
+                            "arm {} joint {} has {} actuators, needs exactly one",
                             spec.name,
                             jname(j),
                             acts.len()
                         )));
                     };
-                    let motor = model.actuator_dyntype()[a] == 0
-                        && model.actuator_gaintype()[a] == 0
-                        && model.actuator_biastype()[a] == 0
-                        && model.actuator_gainprm()[10 * a] != 0.0;
-                    if !motor {
-                        return Err(structure(format!(
-                            "actuator {} must be a <general> torque motor (fixed gain, no bias, no dynamics): \
-                             the servo is computed in code",
-                            aname(a)
-                        )));
-                    }
-                    let gain = model.actuator_gainprm()[10 * a] * model.actuator_gear()[6 * a];
+                    let drive = Drive::of_actuator(model, a)
+                        .map_err(|why| structure(format!("actuator {} {why}", aname(a))))?;
                     let range = (model.actuator_ctrllimited()[a] != 0).then(|| {
                         (
                             model.actuator_ctrlrange()[2 * a],
@@ -324,7 +334,7 @@ impl CellLayout {
                             .ok_or_else(|| structure("bad dof address".into()))?,
                     );
                     arm.actuators.push(a);
-                    arm.gear.push(gain);
+                    arm.drives.push(drive);
                     arm.ctrl_range.push(range);
                     arm.limits.push(limits);
                 }

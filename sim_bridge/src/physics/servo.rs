@@ -1,4 +1,14 @@
-//! The joint servo: PD on each arm joint, scaled by its inertia, plus MuJoCo's bias forces.
+//! The joint servo of each arm joint, in one of two [`Drive`]s, both with
+//! gravity compensation from MuJoCo's `qfrc_bias` (2.2 has no `gravcomp`).
+//!
+//! **Position servo** (what `tma-cell` generates): a `<general>` actuator with
+//! `biastype="affine"`, `gainprm="kp"`, `biasprm="0 -kp -kv"` is the PD itself
+//! (MuJoCo's implicit integrator treats its damping implicitly). The servo sets
+//! `ctrl = q*` (clamped to `ctrlrange`) and adds, through `qfrc_applied`,
+//! `c_j(q, q̇) + kv·q̇*_j + M_jj·q̈*_j`: gravity/Coriolis compensation and the
+//! velocity and acceleration feed-forward that a pure position servo lacks.
+//!
+//! **Torque motor** (`<general>` with no bias): the PD is computed here,
 //!
 //! τ_j = c_j(q, q̇) + M_jj · (q̈*_j + ω² (q*_j − q_j) + 2ζω (q̇*_j − q̇_j))
 //!
@@ -10,7 +20,53 @@
 //! joint's `<general>` motor as `ctrl = τ / gain`, clamped to its `ctrlrange`.
 //! Explicit in time: keep ω·dt well below 1 (the default, 12 Hz at 2 ms, is 0.15).
 
-/// Servo tuning.
+/// How an arm joint's actuator turns commands into torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Drive {
+    /// `ctrl` is a torque: τ = `gain` · ctrl.
+    Torque {
+        /// `gainprm[0] · gear[0]`.
+        gain: f64,
+    },
+    /// `ctrl` is a position target: τ = kp (ctrl − q) − kv q̇.
+    Position {
+        /// Stiffness, N·m/rad.
+        kp: f64,
+        /// Damping, N·m·s/rad.
+        kv: f64,
+    },
+}
+
+impl Drive {
+    /// Recognises the actuator's kind from its parameters; `Err` says why it is neither.
+    pub fn of_actuator(model: &crate::mujoco::Model, a: usize) -> Result<Drive, String> {
+        let gain = model.actuator_gainprm()[10 * a];
+        let bias = &model.actuator_biasprm()[10 * a..10 * a + 3];
+        let gear = model.actuator_gear()[6 * a];
+        if model.actuator_dyntype()[a] != 0 || model.actuator_gaintype()[a] != 0 || gain == 0.0 {
+            return Err("needs fixed gain and no activation dynamics".into());
+        }
+        match model.actuator_biastype()[a] {
+            0 => Ok(Drive::Torque { gain: gain * gear }),
+            1 if gear == 1.0 && bias[0] == 0.0 && bias[1] == -gain && bias[2] <= 0.0 => {
+                Ok(Drive::Position {
+                    kp: gain,
+                    kv: -bias[2],
+                })
+            }
+            _ => Err("is neither a torque motor (no bias) nor a position servo \
+                      (affine bias \"0 -kp -kv\" with gainprm kp, gear 1)"
+                .into()),
+        }
+    }
+}
+
+/// Feed-forward generalised force for a position-servoed joint (see the module doc).
+pub fn position_feedforward(kv: f64, target: super::Setpoint, inertia: f64, bias: f64) -> f64 {
+    bias + kv * target.qd + inertia * target.qdd
+}
+
+/// Servo tuning of torque-motor joints (position servos carry their own gains).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ServoGains {
     /// Closed-loop natural frequency, Hz.

@@ -50,6 +50,7 @@ fn arm(prefix: &str, x: f64, yaw: f64) -> String {
             <geom name="{p}_link3_geom" type="capsule" fromto="0 0 0 0.25 0 0" size="0.03" mass="1"/>
             <body name="{p}_hand" pos="0.25 0 0">
               <geom name="{p}_palm" type="box" size="0.02 0.04 0.01" pos="0.02 0 0" mass="0.2"/>
+              <site name="{p}_tcp" pos="0.065 0 0" size="0.005"/>
               <body name="{p}_finger_a" pos="0.04 0.03 0">
                 <joint name="{p}_fa" type="slide" axis="0 1 0" range="-0.025 0" limited="true"/>
                 <geom name="{p}_finger_a_geom" type="box" size="0.02 0.005 0.01" pos="0.02 0 0" mass="0.05"/>
@@ -117,4 +118,26 @@ pub fn two_arms() -> String {
         la = arm_actuators("left"),
         ra = arm_actuators("right"),
     )
+}
+
+/// [`two_arms`] with the arm joints on position servos (`<general>` with an
+/// affine bias, as `tma-cell` generates) instead of torque motors.
+pub fn two_arms_position_servos() -> String {
+    let mut xml = two_arms();
+    for p in ["left", "right"] {
+        for (j, kp) in [("1", 800.0), ("2", 800.0), ("3", 300.0)] {
+            let range = if j == "1" { "-2.9 2.9" } else { "-2 2" };
+            let from = format!(
+                r#"<general name="{p}_a{j}" joint="{p}_j{j}" ctrllimited="true" ctrlrange="{}"/>"#,
+                if j == "3" { "-80 80" } else { "-150 150" }
+            );
+            let to = format!(
+                r#"<general name="{p}_a{j}" joint="{p}_j{j}" ctrllimited="true" ctrlrange="{range}" gainprm="{kp}" biastype="affine" biasprm="0 -{kp} -{kv}"/>"#,
+                kv = kp / 20.0
+            );
+            assert!(xml.contains(&from), "fixture changed: {from}");
+            xml = xml.replace(&from, &to);
+        }
+    }
+    xml
 }
