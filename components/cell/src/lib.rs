@@ -23,6 +23,7 @@ pub mod fk;
 pub mod frame;
 pub mod geometry;
 pub mod ik;
+pub mod mjcf;
 pub mod reach;
 pub mod simple_round;
 mod toml_reader;
