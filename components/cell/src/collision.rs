@@ -5,7 +5,7 @@
 //! bounding spheres are farther apart than the best exact distance so far is
 //! skipped, so only a few exact segment–segment distances are computed per state.
 
-use crate::arm_model::JointVector;
+use crate::arm_model::{FrameId, JointVector};
 use crate::arm_shapes::{ArmShapes, CarriedPiece};
 use crate::cell::{Arm, Cell};
 use crate::distance_capsule_capsule::{capsule_capsule_distance, segment_segment_distance_sq};
@@ -22,43 +22,43 @@ pub struct PairDistance {
 }
 
 /// Minimum distance between two arms' shapes, with the capsules that realise it.
-// Index loops: the capsule, centre and radius arrays are parallel.
-#[allow(clippy::needless_range_loop)]
+///
+/// Starts from the two palms (the usual nearest pair when arms share a work
+/// area), then visits every pair, skipping those whose bounding spheres are
+/// farther apart than the best distance so far (a squared comparison, no root).
 pub fn arm_arm_distance(a: &ArmShapes, b: &ArmShapes) -> PairDistance {
-    // Start from the pair whose bounding spheres are nearest: usually the answer.
-    let mut best = PairDistance {
-        distance: f64::INFINITY,
-        capsule_a: 0,
-        capsule_b: 0,
-    };
-    let mut lower = [[0.0f64; crate::arm_shapes::MAX_CAPSULES]; crate::arm_shapes::MAX_CAPSULES];
-    let (mut bi, mut bj, mut bl) = (0, 0, f64::INFINITY);
-    for i in 0..a.len {
-        for j in 0..b.len {
-            let l = (a.centers[i] - b.centers[j]).norm() - a.radii[i] - b.radii[j];
-            lower[i][j] = l;
-            if l < bl {
-                (bi, bj, bl) = (i, j, l);
-            }
-        }
-    }
     if a.len == 0 || b.len == 0 {
-        return best;
+        return PairDistance {
+            distance: f64::INFINITY,
+            capsule_a: 0,
+            capsule_b: 0,
+        };
     }
-    best = PairDistance {
-        distance: capsule_capsule_distance(&a.capsules[bi], &b.capsules[bj]),
-        capsule_a: bi,
-        capsule_b: bj,
+    let palm = |s: &ArmShapes| {
+        s.frames[..s.len]
+            .iter()
+            .position(|f| *f == FrameId::PALM)
+            .unwrap_or(0)
+    };
+    let (pa, pb) = (palm(a), palm(b));
+    let mut best = PairDistance {
+        distance: capsule_capsule_distance(&a.capsules[pa], &b.capsules[pb]),
+        capsule_a: pa,
+        capsule_b: pb,
     };
     for i in 0..a.len {
         for j in 0..b.len {
-            if lower[i][j] >= best.distance || (i == bi && j == bj) {
+            let gap = best.distance + a.radii[i] + b.radii[j];
+            if gap > 0.0 && (a.centers[i] - b.centers[j]).norm_squared() >= gap * gap {
                 continue;
             }
             let (ca, cb) = (&a.capsules[i], &b.capsules[j]);
             let reach = best.distance + ca.radius + cb.radius;
+            if reach <= 0.0 {
+                continue;
+            }
             let d2 = segment_segment_distance_sq(&ca.a, &ca.b, &cb.a, &cb.b);
-            if reach > 0.0 && d2 < reach * reach {
+            if d2 < reach * reach {
                 best = PairDistance {
                     distance: d2.sqrt() - ca.radius - cb.radius,
                     capsule_a: i,

@@ -13,6 +13,7 @@
 
 pub mod arm_model;
 pub mod arm_shapes;
+mod benches;
 pub mod cell;
 pub mod collision;
 pub mod config;
@@ -25,12 +26,14 @@ pub mod geometry;
 pub mod ik;
 pub mod mjcf;
 pub mod reach;
+pub mod scenario;
 pub mod simple_round;
 mod toml_reader;
 pub mod trajectory;
 pub mod trajectory_pair;
 
 pub use arm_model::{ArmModel, FrameId, JointVector, DOF};
+pub use benches::benches;
 pub use cell::{top_down, Arm, Cell};
 pub use config::{CellConfig, PickArea, Slot};
 pub use environment::Environment;

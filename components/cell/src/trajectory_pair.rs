@@ -176,7 +176,9 @@ impl Cell {
                 break;
             }
             // Step length from the clearance, with speeds over the window it spans.
-            let gap = (d.distance - opts.margin).max(0.0);
+            // Below the margin the same bound says how long the arms must stay in
+            // collision, so a full scan also jumps through colliding stretches.
+            let gap = (d.distance - opts.margin).abs();
             let mut v = speed(t, t + opts.min_step);
             let mut dt = if v > 0.0 { gap / v } else { end - t };
             for _ in 0..4 {
@@ -190,8 +192,10 @@ impl Cell {
             if dt < opts.min_step {
                 dt = opts.min_step;
                 guarantee = guarantee.min(d.distance - speed(t, t + dt) * dt);
-            } else {
+            } else if d.distance > opts.margin {
                 guarantee = guarantee.min(opts.margin);
+            } else {
+                guarantee = guarantee.min(d.distance - speed(t, t + dt) * dt);
             }
             t = (t + dt).min(end);
         }
