@@ -26,12 +26,7 @@ fn sim_from(xml: &str) -> CellSim {
     s
 }
 
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
+use common::max_abs_diff;
 
 #[test]
 fn layout_finds_arms_fingers_pieces_and_welds() {
@@ -209,20 +204,7 @@ fn arms_driven_into_each_other_show_an_arm_arm_contact_naming_both() {
         let t = ArmTrajectory::smooth_move(&HOME, &straight, 1.0, 21).expect("trajectory");
         s.execute(arm, t, 0.0, arm as i64).expect("accepted");
     }
-    let mut hit = None;
-    while s.time() < 1.5 && hit.is_none() {
-        s.step().expect("step");
-        hit = s
-            .contacts()
-            .into_iter()
-            .find(|c| c.kind == ContactKind::ArmArm);
-    }
-    let c = hit.expect("the arms collide");
-    let mut names = [
-        s.body_name(c.body1).to_string(),
-        s.body_name(c.body2).to_string(),
-    ];
-    names.sort();
+    let names = common::first_arm_arm_contact(&mut s, 1.5).expect("the arms collide");
     assert!(
         names[0].starts_with("left_") && names[1].starts_with("right_"),
         "{names:?}"

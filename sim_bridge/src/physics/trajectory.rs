@@ -1,7 +1,7 @@
 //! [`ArmTrajectory`]: a time-parameterised joint trajectory of one arm, sampled at the physics rate.
 //!
-//! The same semantics as `tma_cell::JointTrajectory` (which is fixed at the
-//! iiwa's 7 joints): samples of time, positions and velocities; between
+//! The same semantics as `tma_cell::trajectory::JointTrajectory` (which is fixed at the
+//! iiwa's 7 joints, and converts with `ArmTrajectory::from(&t)`): samples of time, positions and velocities; between
 //! samples the cubic Hermite spline through them, so position and velocity
 //! are continuous and the planner's samples are reproduced exactly; before
 //! the first sample it holds the first position, after the last the last
@@ -202,6 +202,19 @@ impl ArmTrajectory {
     }
 }
 
+impl From<&tma_cell::trajectory::JointTrajectory> for ArmTrajectory {
+    /// The same samples; `tma_cell` has already checked them (finite, times increasing).
+    fn from(t: &tma_cell::trajectory::JointTrajectory) -> Self {
+        let s = t.samples();
+        ArmTrajectory {
+            dof: tma_cell::DOF,
+            times: s.iter().map(|x| x.t).collect(),
+            positions: s.iter().flat_map(|x| x.q).collect(),
+            velocities: s.iter().flat_map(|x| x.qd).collect(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -287,6 +300,32 @@ mod tests {
         let e = ArmTrajectory::new(vec![0.0], vec![vec![f64::NAN]], vec![vec![0.0]]);
         assert!(matches!(e, Err(PhysicsError::Malformed { .. })));
         assert!(ArmTrajectory::new(vec![], vec![], vec![]).is_err());
+    }
+
+    #[test]
+    fn a_tma_cell_trajectory_converts_and_samples_identically() {
+        let q0 = [0.1, -0.2, 0.3, -1.0, 0.5, 1.0, -0.4];
+        let q1 = [0.4, 0.2, -0.3, -1.4, 0.1, 0.7, 0.4];
+        let qd = [0.2, 0.0, -0.1, 0.0, 0.3, 0.0, 0.1];
+        let cell = tma_cell::trajectory::JointTrajectory::from_arrays(
+            &[0.0, 0.8, 2.0],
+            &[q0, q1, q0],
+            &[[0.0; 7], qd, [0.0; 7]],
+        )
+        .expect("valid");
+        let ours = ArmTrajectory::from(&cell);
+        assert_eq!(ours.dof(), 7);
+        let mut out = [Setpoint::default(); 7];
+        for t in [-1.0, 0.0, 0.3, 0.8, 1.1, 1.99, 2.0, 3.0] {
+            ours.sample_into(t, &mut out);
+            let (q, v) = cell.sample(t);
+            for j in 0..7 {
+                assert!(
+                    (out[j].q - q[j]).abs() < 1e-12 && (out[j].qd - v[j]).abs() < 1e-9,
+                    "t {t} joint {j}"
+                );
+            }
+        }
     }
 
     #[test]

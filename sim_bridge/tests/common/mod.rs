@@ -1,6 +1,37 @@
 //! Small MJCF fixtures for the tests, written to exercise what the cell uses.
 #![allow(dead_code)]
 
+use tma_sim_bridge::physics::{CellSim, ContactKind};
+
+/// Largest absolute difference of two equally long vectors.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Steps until the first arm–arm contact or simulated time `until`; the two
+/// body names of that contact, sorted.
+pub fn first_arm_arm_contact(s: &mut CellSim, until: f64) -> Option<[String; 2]> {
+    while s.time() < until {
+        s.step().expect("step");
+        if let Some(c) = s
+            .contacts()
+            .into_iter()
+            .find(|c| c.kind == ContactKind::ArmArm)
+        {
+            let mut names = [
+                s.body_name(c.body1).to_string(),
+                s.body_name(c.body2).to_string(),
+            ];
+            names.sort();
+            return Some(names);
+        }
+    }
+    None
+}
+
 /// One 2-link arm with a hand, a free box, and an inactive weld hand–box.
 pub const ONE_ARM: &str = r#"
 <mujoco model="one_arm">
