@@ -2,8 +2,8 @@
 //! environment (by `safety.environment_margin_m`) and of self-collision.
 //!
 //! [`Cell::reach`] answers for one world TCP pose (nearest solution to a seed);
-//! [`Cell::reach_piece`] for a piece's pick or place pose, trying the grasp
-//! rotated by half a turn too (pieces are boxes, symmetric under 180°).
+//! [`Cell::reach_piece`] for a piece's pick or place pose, over the grasp yaws
+//! the piece's symmetry allows (a square box: four).
 
 use crate::arm_model::JointVector;
 use crate::cell::{Arm, Cell};
@@ -72,8 +72,19 @@ impl Cell {
         self.reach(arm, tcp, &arm.home).is_ok()
     }
 
-    /// Reaches the grasp pose of a piece lying at `pose`, and its approach pose
-    /// above; tries the yaw and the yaw + π. Returns the grasp solution and the yaw used.
+    /// The grasp yaws equivalent to `yaw` for this cell's pieces: a box is the
+    /// same after half a turn, a square-footprint box after a quarter turn.
+    pub fn grasp_yaws(&self, yaw: f64) -> Vec<f64> {
+        let size = self.piece_size();
+        let n = if (size.x - size.y).abs() < 1e-9 { 4 } else { 2 };
+        (0..n)
+            .map(|k| (yaw + k as f64 * 2.0 * PI / n as f64 + PI).rem_euclid(2.0 * PI) - PI)
+            .collect()
+    }
+
+    /// Reaches the grasp pose of a piece lying at `pose` and its approach pose
+    /// above, over the piece's symmetric grasp yaws ([`Cell::grasp_yaws`]),
+    /// returning the grasp solution nearest `seed` and the yaw used.
     pub fn reach_piece(
         &self,
         arm: &Arm,
@@ -81,19 +92,27 @@ impl Cell {
         seed: &JointVector,
     ) -> Result<(IkSolution, f64), Unreachable> {
         let mut first_err = None;
-        for yaw in [pose.yaw, pose.yaw + PI] {
-            let yaw = (yaw + PI).rem_euclid(2.0 * PI) - PI;
+        let mut best: Option<(f64, IkSolution, f64)> = None;
+        for yaw in self.grasp_yaws(pose.yaw) {
             let attempt = self
                 .reach(arm, &self.approach_pose(pose.x, pose.y, yaw), seed)
                 .and_then(|above| self.reach(arm, &self.grasp_pose(pose.x, pose.y, yaw), &above.q));
             match attempt {
-                Ok(s) => return Ok((s, yaw)),
+                Ok(s) => {
+                    let d = joint_distance(&s.q, seed);
+                    if best.as_ref().is_none_or(|b| d < b.0) {
+                        best = Some((d, s, yaw));
+                    }
+                }
                 Err(e) => {
                     first_err.get_or_insert(e);
                 }
             }
         }
-        Err(first_err.unwrap_or(Unreachable::Ik(IkFailure::JointLimits)))
+        match best {
+            Some((_, s, yaw)) => Ok((s, yaw)),
+            None => Err(first_err.unwrap_or(Unreachable::Ik(IkFailure::JointLimits))),
+        }
     }
 }
 
@@ -155,6 +174,28 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn symmetric_grasps_pick_the_one_nearest_the_seed() {
+        let c = cell();
+        assert_eq!(c.grasp_yaws(0.1).len(), 4, "square pieces");
+        let arm = &c.arms[0];
+        let p = PlanarPose {
+            x: 0.0,
+            y: 0.1,
+            yaw: 2.9,
+        };
+        let Ok((sol, yaw)) = c.reach_piece(arm, &p, &arm.home) else {
+            panic!("unreachable")
+        };
+        // Whatever yaw is used, joint 7 turns at most about 45° plus the arm's own turn.
+        assert!(
+            (sol.q[6] - arm.home[6]).abs() < 100f64.to_radians(),
+            "q7 {} for yaw {yaw}",
+            sol.q[6]
+        );
+        assert!(c.grasp_yaws(2.9).iter().any(|y| (y - yaw).abs() < 1e-12));
     }
 
     #[test]
