@@ -1,0 +1,310 @@
+//! An emulated drake-iiwa-driver on LCM: publishes `lcmt_iiwa_status` for
+//! 7·N joints every `period_s` (5 ms) stamped with its clock (µs since the
+//! epoch; -1 for the first `unsynced_statuses`, as the real driver stamps
+//! its statuses until its clock sync has settled), and follows `lcmt_iiwa_command` setpoints, keeping only the
+//! latest, either directly or through a first-order lag of `lag_s`.
+//!
+//! It is strict where the real driver is, so a bridge bug ends the run
+//! loudly ([`Abort`]): a command within 0.25 s of the first status, a
+//! command with the wrong joint count or non-finite values, and — a stand-in
+//! for the controller's own motion supervision — a setpoint more than
+//! `max_step_rad` from the previous one.
+
+use std::time::{Duration, Instant};
+use tma_bus::Lcm;
+use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
+
+/// What the emulated driver does.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DriverConfig {
+    /// Arms (7 joints each).
+    pub num_robots: usize,
+    /// Status period, s.
+    pub period_s: f64,
+    /// First-order lag of the joints behind the setpoint, s; 0 tracks directly.
+    pub lag_s: f64,
+    /// Initial joint positions (7·N), rad.
+    pub initial: Vec<f64>,
+    /// Largest setpoint change accepted between two commands, rad; 0 = no check.
+    pub max_step_rad: f64,
+    /// Commands this soon after the first status abort the driver, s.
+    pub startup_guard_s: f64,
+    /// Statuses sent with `utime` -1 first, as the real driver does until its
+    /// clock sync settles (it uses 200).
+    pub unsynced_statuses: u64,
+}
+
+impl DriverConfig {
+    /// Two arms, 5 ms, direct tracking, a bent pose (nothing at zero), 0.25 s guard, 0.05 rad step check.
+    pub fn two_arms() -> DriverConfig {
+        let arm = [0.3, 0.5, -0.2, -1.2, 0.1, 0.8, 0.05];
+        let mut right = arm;
+        right[0] = -0.3;
+        DriverConfig {
+            num_robots: 2,
+            period_s: 0.005,
+            lag_s: 0.0,
+            initial: arm.iter().chain(&right).copied().collect(),
+            max_step_rad: 0.05,
+            startup_guard_s: 0.25,
+            unsynced_statuses: 20,
+        }
+    }
+}
+
+/// Why the emulated driver stopped, as the real one would.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum Abort {
+    /// A command came too early.
+    #[error("command {after_s:.3} s after the first status, within the driver's {guard_s} s start-up window")]
+    TooEarly {
+        /// Time from the first status, s.
+        after_s: f64,
+        /// The window, s.
+        guard_s: f64,
+    },
+    /// The command's size is wrong.
+    #[error("command has {found} joint positions, the driver has {expected} joints")]
+    JointCount {
+        /// Joints of the driver.
+        expected: usize,
+        /// `num_joints` of the command.
+        found: i32,
+    },
+    /// A NaN or infinite setpoint.
+    #[error("command joint {joint} is not finite")]
+    NotFinite {
+        /// The joint.
+        joint: usize,
+    },
+    /// The setpoint jumped.
+    #[error("setpoint of joint {joint} jumped {step:.4} rad in one command (limit {limit})")]
+    Jump {
+        /// The joint.
+        joint: usize,
+        /// The change, rad.
+        step: f64,
+        /// The limit, rad.
+        limit: f64,
+    },
+}
+
+/// The driver's joints and rules, pure.
+#[derive(Clone, Debug)]
+pub struct DriverModel {
+    cfg: DriverConfig,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    command: Option<Vec<f64>>,
+    first_status: Option<i64>,
+    sent: u64,
+    /// Commands accepted.
+    pub commands: u64,
+}
+
+impl DriverModel {
+    /// A driver at `cfg.initial` (padded or cut to 7·N).
+    pub fn new(cfg: DriverConfig) -> DriverModel {
+        let n = 7 * cfg.num_robots;
+        let mut q = cfg.initial.clone();
+        q.resize(n, 0.0);
+        DriverModel {
+            qd: vec![0.0; n],
+            q,
+            cfg,
+            command: None,
+            first_status: None,
+            sent: 0,
+            commands: 0,
+        }
+    }
+
+    /// Takes one command received at `now_utime`.
+    pub fn on_command(&mut self, c: &LcmtIiwaCommand, now_utime: i64) -> Result<(), Abort> {
+        let after_s = self
+            .first_status
+            .map(|t| (now_utime - t) as f64 * 1e-6)
+            .unwrap_or(0.0);
+        if after_s < self.cfg.startup_guard_s {
+            return Err(Abort::TooEarly {
+                after_s,
+                guard_s: self.cfg.startup_guard_s,
+            });
+        }
+        if c.joint_position.len() != self.q.len() {
+            return Err(Abort::JointCount {
+                expected: self.q.len(),
+                found: c.num_joints,
+            });
+        }
+        if let Some(joint) = c.joint_position.iter().position(|x| !x.is_finite()) {
+            return Err(Abort::NotFinite { joint });
+        }
+        let previous = self.command.as_deref().unwrap_or(&self.q);
+        if self.cfg.max_step_rad > 0.0 {
+            for (joint, (a, b)) in previous.iter().zip(&c.joint_position).enumerate() {
+                let step = (a - b).abs();
+                if step > self.cfg.max_step_rad {
+                    return Err(Abort::Jump {
+                        joint,
+                        step,
+                        limit: self.cfg.max_step_rad,
+                    });
+                }
+            }
+        }
+        self.command = Some(c.joint_position.clone());
+        self.commands += 1;
+        Ok(())
+    }
+
+    /// Moves the joints on by `dt` s and returns the status at `now_utime`
+    /// (stamped -1 while the clock is "not synchronised").
+    pub fn step(&mut self, dt: f64, now_utime: i64) -> LcmtIiwaStatus {
+        self.first_status.get_or_insert(now_utime);
+        self.sent += 1;
+        if let Some(cmd) = &self.command {
+            let alpha = if self.cfg.lag_s > 0.0 {
+                1.0 - (-dt / self.cfg.lag_s).exp()
+            } else {
+                1.0
+            };
+            for j in 0..self.q.len() {
+                let next = self.q[j] + alpha * (cmd[j] - self.q[j]);
+                self.qd[j] = if dt > 0.0 {
+                    (next - self.q[j]) / dt
+                } else {
+                    0.0
+                };
+                self.q[j] = next;
+            }
+        }
+        let n = self.q.len();
+        LcmtIiwaStatus {
+            utime: if self.sent <= self.cfg.unsynced_statuses {
+                -1
+            } else {
+                now_utime
+            },
+            num_joints: n as i32,
+            joint_position_measured: self.q.clone(),
+            joint_velocity_estimated: self.qd.clone(),
+            joint_position_commanded: self.command.clone().unwrap_or_else(|| self.q.clone()),
+            joint_position_ipo: vec![0.0; n],
+            joint_torque_measured: vec![0.0; n],
+            joint_torque_commanded: vec![0.0; n],
+            joint_torque_external: vec![0.0; n],
+        }
+    }
+}
+
+/// Runs the driver on `lcm` until `stop` returns true or a rule is broken.
+pub fn run(
+    cfg: DriverConfig,
+    lcm: &mut Lcm,
+    status_channel: &str,
+    command_channel: &str,
+    stop: impl Fn() -> bool,
+) -> anyhow::Result<()> {
+    let (_sub, commands) = lcm.inbox::<LcmtIiwaCommand>(command_channel)?;
+    let period = Duration::from_secs_f64(cfg.period_s);
+    let mut model = DriverModel::new(cfg);
+    let mut next = Instant::now();
+    let mut last = Instant::now();
+    while !stop() {
+        let left = next.saturating_duration_since(Instant::now());
+        lcm.handle_timeout(left)?;
+        while let Ok(c) = commands.try_recv() {
+            model
+                .on_command(&c.msg, tma_bus::runtime::now_utime())
+                .map_err(|e| anyhow::anyhow!("drake-iiwa-driver emulator aborts: {e}"))?;
+        }
+        let now = Instant::now();
+        if now < next {
+            continue;
+        }
+        let status = model.step(
+            now.duration_since(last).as_secs_f64(),
+            tma_bus::runtime::now_utime(),
+        );
+        last = now;
+        lcm.publish(status_channel, &status)?;
+        next += period;
+        if next < now {
+            next = now + period;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cmd(q: Vec<f64>) -> LcmtIiwaCommand {
+        LcmtIiwaCommand {
+            utime: 0,
+            num_joints: q.len() as i32,
+            joint_position: q,
+            num_torques: 0,
+            joint_torque: vec![],
+        }
+    }
+
+    #[test]
+    fn the_driver_rules_abort() {
+        let cfg = DriverConfig::two_arms();
+        let q0 = cfg.initial.clone();
+        let mut m = DriverModel::new(DriverConfig {
+            unsynced_statuses: 1,
+            ..cfg
+        });
+        let s = m.step(0.005, 1_000_000);
+        assert_eq!(s.utime, -1);
+        assert_eq!(s.joint_position_measured, q0);
+        assert!(matches!(
+            m.on_command(&cmd(q0.clone()), 1_200_000),
+            Err(Abort::TooEarly { .. })
+        ));
+        assert!(matches!(
+            m.on_command(&cmd(q0[..7].to_vec()), 1_300_000),
+            Err(Abort::JointCount { .. })
+        ));
+        let mut jump = q0.clone();
+        jump[9] += 0.1;
+        assert!(matches!(
+            m.on_command(&cmd(jump), 1_300_000),
+            Err(Abort::Jump { joint: 9, .. })
+        ));
+        let mut nan = q0.clone();
+        nan[2] = f64::NAN;
+        assert!(matches!(
+            m.on_command(&cmd(nan), 1_300_000),
+            Err(Abort::NotFinite { joint: 2 })
+        ));
+        let mut ok = q0.clone();
+        ok[0] += 0.01;
+        m.on_command(&cmd(ok.clone()), 1_300_000).unwrap();
+        let s = m.step(0.005, 1_305_000);
+        assert_eq!(s.joint_position_measured, ok);
+        assert_eq!(s.joint_position_commanded, ok);
+        assert!((s.joint_velocity_estimated[0] - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_lag_follows_gradually() {
+        let cfg = DriverConfig {
+            lag_s: 0.05,
+            ..DriverConfig::two_arms()
+        };
+        let q0 = cfg.initial.clone();
+        let mut m = DriverModel::new(cfg);
+        m.step(0.005, 0);
+        let mut target = q0.clone();
+        target[0] += 0.04;
+        m.on_command(&cmd(target), 300_000).unwrap();
+        let s = m.step(0.005, 305_000);
+        let moved = s.joint_position_measured[0] - q0[0];
+        assert!(moved > 0.0 && moved < 0.01, "{moved}");
+    }
+}

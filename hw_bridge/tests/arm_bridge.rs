@@ -1,0 +1,390 @@
+//! The bridge against the emulated drake-iiwa-driver, as separate processes
+//! on a udpm URL of their own: execution, start-up rules, and every hold and
+//! refusal reported with its reason on ARM_STATUS_LEFT.
+
+mod common;
+
+use common::{bus, Procs, Recorder};
+use std::time::{Duration, Instant};
+use tma_hw_bridge::limits::JointLimits;
+use tma_hw_bridge::trajectory::Trajectory;
+use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
+use tma_lcmtypes::tma::{ArmStatus, Estop, Heartbeat, JointTrajectory};
+
+const BRIDGE: &str = env!("CARGO_BIN_EXE_tma-hw-bridge");
+const DRIVER: &str = env!("CARGO_BIN_EXE_tma-iiwa-driver-emu");
+const LONG: Duration = Duration::from_secs(30);
+
+/// Driver emulator and bridge on one URL; the bridge's stale limit is
+/// generous unless a test is about it (the machine may be loaded).
+fn cell(test: &str, bridge_args: &[&str]) -> (Procs, Recorder, Vec<f64>) {
+    let mut p = Procs::new(test);
+    let rec = Recorder::start(&p.url);
+    p.spawn("driver", DRIVER, &[], true);
+    let mut args = vec!["--stale-after-s", "0.5"];
+    args.extend_from_slice(bridge_args);
+    p.spawn("bridge", BRIDGE, &args, true);
+    // Commanding has begun once a command came back and the status says IDLE.
+    let s = rec
+        .wait::<ArmStatus>("ARM_STATUS_LEFT", LONG, |s| {
+            s.num_joints == 7 && rec_commanding(&rec)
+        })
+        .unwrap_or_else(|| {
+            panic!(
+                "bridge never reported the left arm; logs in {}",
+                p.logs.display()
+            )
+        });
+    (p, rec, s.position)
+}
+
+fn rec_commanding(rec: &Recorder) -> bool {
+    rec.count("IIWA_COMMAND") > 0
+}
+
+fn traj(
+    id: i64,
+    from: &[f64],
+    moves: &[(usize, f64)],
+    dur: f64,
+    start_utime: i64,
+) -> JointTrajectory {
+    let mut to = from.to_vec();
+    for (j, d) in moves {
+        to[*j] += d;
+    }
+    let mid: Vec<f64> = from.iter().zip(&to).map(|(a, b)| 0.5 * (a + b)).collect();
+    // Mid-point velocity of the rest-to-rest cubic: 1.5 × distance / duration.
+    let vmid: Vec<f64> = from
+        .iter()
+        .zip(&to)
+        .map(|(a, b)| 1.5 * (b - a) / dur)
+        .collect();
+    JointTrajectory {
+        utime: tma_bus::runtime::now_utime(),
+        trajectory_id: id,
+        arm: "left".into(),
+        start_utime,
+        num_points: 3,
+        num_joints: 7,
+        time_s: vec![0.0, dur / 2.0, dur],
+        position: vec![from.to_vec(), mid, to],
+        velocity: vec![vec![0.0; 7], vmid, vec![0.0; 7]],
+    }
+}
+
+fn status_where(rec: &Recorder, pred: impl Fn(&ArmStatus) -> bool) -> Option<ArmStatus> {
+    rec.wait::<ArmStatus>("ARM_STATUS_LEFT", LONG, pred)
+}
+
+#[test]
+fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
+    let (mut p, rec, start) = cell("execute", &[]);
+    let statuses = rec.all::<LcmtIiwaStatus>("IIWA_STATUS");
+    assert_eq!(
+        statuses[0].utime, -1,
+        "the emulator starts unsynchronised, as the driver does"
+    );
+    let first_status = statuses
+        .iter()
+        .find(|s| s.utime > 0)
+        .cloned()
+        .expect("synchronised");
+    let first_cmd = rec.all::<LcmtIiwaCommand>("IIWA_COMMAND")[0].clone();
+    assert!(
+        first_cmd.utime - first_status.utime >= 250_000,
+        "first command {} µs after the first status",
+        first_cmd.utime - first_status.utime
+    );
+    assert_eq!(first_cmd.joint_position.len(), 14);
+    assert!(
+        first_cmd.joint_position.iter().all(|q| *q != 0.0),
+        "never commands zero"
+    );
+    let right0 = first_cmd.joint_position[7..].to_vec();
+
+    let msg = traj(11, &start, &[(0, 0.3), (3, -0.2)], 1.5, 0);
+    let expected = Trajectory::from_msg(&msg, "left", &JointLimits::iiwa14(), 600.0).unwrap();
+    bus(&p.url).publish("ARM_TRAJECTORY_LEFT", &msg).unwrap();
+    status_where(&rec, |s| {
+        s.trajectory_id == 11 && s.state == ArmStatus::STATE_EXECUTING
+    })
+    .expect("trajectory accepted");
+    let done = status_where(&rec, |s| {
+        s.trajectory_id == 11 && s.state == ArmStatus::STATE_IDLE
+    })
+    .expect("trajectory finished");
+    assert_eq!(done.progress, 1.0);
+    assert!((done.commanded[0] - (start[0] + 0.3)).abs() < 1e-9);
+    // The emulator tracks directly: the arm is where it was sent.
+    let at_rest = status_where(&rec, |s| (s.position[3] - (start[3] - 0.2)).abs() < 1e-6);
+    assert!(at_rest.is_some(), "the arm got there");
+
+    let cmds = rec.all::<LcmtIiwaCommand>("IIWA_COMMAND");
+    let step = JointLimits::iiwa14().velocity.map(|v| v * 0.0075);
+    for w in cmds.windows(2) {
+        for j in 0..14 {
+            let d = (w[1].joint_position[j] - w[0].joint_position[j]).abs();
+            assert!(
+                d <= step[j % 7] + 1e-12,
+                "joint {j} jumped {d} rad between commands"
+            );
+        }
+        assert!(
+            w[1].utime > w[0].utime,
+            "one command per status, in driver time"
+        );
+    }
+    // t = 0 is the last command still at the start; later ones follow the curve.
+    let moving = cmds
+        .iter()
+        .position(|c| c.joint_position[0] != start[0])
+        .expect("moved");
+    let u0 = cmds[moving - 1].utime;
+    let (mut q, mut qd) = ([0.0; 7], [0.0; 7]);
+    let mut worst = 0.0f64;
+    for c in &cmds[moving..] {
+        expected.sample((c.utime - u0) as f64 * 1e-6, &mut q, &mut qd);
+        for j in 0..7 {
+            worst = worst.max((c.joint_position[j] - q[j]).abs());
+        }
+        assert_eq!(c.joint_position[7..], right0[..], "the right arm holds");
+    }
+    assert!(worst < 0.02, "setpoints left the trajectory by {worst} rad");
+    assert!(
+        p.running("driver"),
+        "driver emulator aborted: {}",
+        p.stderr("driver")
+    );
+    assert!(p.running("bridge"), "bridge died: {}", p.stderr("bridge"));
+}
+
+#[test]
+fn bad_trajectories_are_refused_with_the_reason_and_nothing_moves() {
+    let (mut p, rec, start) = cell("refuse", &[]);
+    let lcm = bus(&p.url);
+    let mut away = start.clone();
+    away[1] += 0.2;
+    let now = tma_bus::runtime::now_utime();
+    let mut six = traj(24, &start, &[(0, 0.1)], 1.0, 0);
+    six.num_joints = 6;
+    for row in six.position.iter_mut().chain(six.velocity.iter_mut()) {
+        row.pop();
+    }
+    let cases = [
+        (traj(21, &away, &[(0, 0.1)], 1.0, 0), "starts away"),
+        (traj(22, &start, &[(0, 1.0)], 0.5, 0), "limit of joint 0"),
+        (traj(23, &start, &[(0, 0.1)], 1.0, now - 5_000_000), "stale"),
+        (six, "6 joints"),
+        (
+            traj(25, &start, &[(1, 3.0)], 20.0, 0),
+            "position limit of joint 1",
+        ),
+    ];
+    for (msg, why) in cases {
+        let id = msg.trajectory_id;
+        lcm.publish("ARM_TRAJECTORY_LEFT", &msg).unwrap();
+        let s = status_where(&rec, |s| {
+            s.trajectory_id == id && s.state == ArmStatus::STATE_REFUSED
+        })
+        .unwrap_or_else(|| panic!("trajectory {id} not refused"));
+        assert!(
+            s.message.contains(why),
+            "trajectory {id}: {:?} does not say {why:?}",
+            s.message
+        );
+        assert_eq!(s.commanded, start, "nothing moved");
+    }
+    assert!(p.running("driver"), "{}", p.stderr("driver"));
+}
+
+#[test]
+fn an_estop_holds_refuses_and_releases() {
+    let (mut p, rec, start) = cell("estop", &[]);
+    let lcm = bus(&p.url);
+    lcm.publish(
+        "ARM_TRAJECTORY_LEFT",
+        &traj(31, &start, &[(0, 0.5)], 4.0, 0),
+    )
+    .unwrap();
+    status_where(&rec, |s| s.trajectory_id == 31 && s.progress > 0.2).expect("moving");
+    let stop = Estop {
+        utime: 0,
+        engaged: true,
+        source: "test".into(),
+        reason: "operator pressed it".into(),
+    };
+    lcm.publish("TMA_ESTOP", &stop).unwrap();
+    let held = status_where(&rec, |s| {
+        s.state == ArmStatus::STATE_HOLDING && s.message.contains("e-stop")
+    })
+    .expect("holds and says why");
+    assert!(
+        held.message.contains("e-stop engaged") && held.message.contains("operator pressed it"),
+        "{}",
+        held.message
+    );
+    // Braked to rest short of the goal.
+    std::thread::sleep(Duration::from_millis(500));
+    let rest = rec
+        .all::<ArmStatus>("ARM_STATUS_LEFT")
+        .last()
+        .cloned()
+        .unwrap();
+    assert!(
+        rest.commanded[0] < start[0] + 0.45,
+        "stopped before the end"
+    );
+    lcm.publish(
+        "ARM_TRAJECTORY_LEFT",
+        &traj(32, &rest.position, &[(0, 0.05)], 1.0, 0),
+    )
+    .unwrap();
+    let s = status_where(&rec, |s| s.trajectory_id == 32).expect("answered");
+    assert_eq!(s.state, ArmStatus::STATE_REFUSED);
+    assert!(s.message.contains("e-stop"), "{}", s.message);
+    lcm.publish(
+        "TMA_ESTOP",
+        &Estop {
+            engaged: false,
+            ..stop
+        },
+    )
+    .unwrap();
+    let s = status_where(&rec, |s| {
+        s.state == ArmStatus::STATE_IDLE && s.message.contains("released")
+    })
+    .expect("released");
+    lcm.publish(
+        "ARM_TRAJECTORY_LEFT",
+        &traj(33, &s.position, &[(0, 0.05)], 0.5, 0),
+    )
+    .unwrap();
+    status_where(&rec, |s| {
+        s.trajectory_id == 33 && s.state == ArmStatus::STATE_IDLE && s.progress == 1.0
+    })
+    .expect("runs again after release");
+    assert!(p.running("driver"), "{}", p.stderr("driver"));
+}
+
+#[test]
+fn a_silent_driver_makes_the_bridge_hold_and_say_so() {
+    let (mut p, rec, start) = cell("stale", &["--stale-after-s", "0.1"]);
+    bus(&p.url)
+        .publish(
+            "ARM_TRAJECTORY_LEFT",
+            &traj(41, &start, &[(0, 0.4)], 6.0, 0),
+        )
+        .unwrap();
+    status_where(&rec, |s| {
+        s.trajectory_id == 41 && s.state == ArmStatus::STATE_EXECUTING
+    })
+    .expect("accepted");
+    std::thread::sleep(Duration::from_millis(300));
+    p.signal("driver", libc::SIGSTOP);
+    let held = status_where(&rec, |s| {
+        s.state == ArmStatus::STATE_HOLDING && s.message.contains("no IIWA_STATUS")
+    });
+    std::thread::sleep(Duration::from_millis(300));
+    p.signal("driver", libc::SIGCONT);
+    let held = held.expect("holds while the driver is silent");
+    assert!(held.message.contains("limit 100 ms"), "{}", held.message);
+    let back = status_where(&rec, |s| {
+        s.state == ArmStatus::STATE_IDLE && s.message.contains("resumed")
+    })
+    .expect("back to idle when the driver speaks again");
+    assert!(
+        back.progress < 1.0,
+        "the trajectory was stopped, not finished"
+    );
+    // Commands after the gap continue from the held setpoint: no jump.
+    let cmds = rec.all::<LcmtIiwaCommand>("IIWA_COMMAND");
+    let step = JointLimits::iiwa14().velocity.map(|v| v * 0.0075);
+    for w in cmds.windows(2) {
+        for j in 0..14 {
+            assert!((w[1].joint_position[j] - w[0].joint_position[j]).abs() <= step[j % 7] + 1e-12);
+        }
+    }
+    std::thread::sleep(Duration::from_millis(200));
+    assert!(p.running("driver"), "{}", p.stderr("driver"));
+}
+
+#[test]
+fn a_lost_planner_heartbeat_holds_only_after_it_was_seen() {
+    let (mut p, rec, start) = cell(
+        "heartbeat",
+        &["--gmp-name", "test-gmp", "--gmp-timeout-s", "0.6"],
+    );
+    let url = p.url.clone();
+    let beat = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (b, d) = (beat.clone(), done.clone());
+    let beater = std::thread::spawn(move || {
+        let lcm = bus(&url);
+        while !d.load(std::sync::atomic::Ordering::Relaxed) {
+            if b.load(std::sync::atomic::Ordering::Relaxed) {
+                let hb = Heartbeat {
+                    utime: tma_bus::runtime::now_utime(),
+                    name: "test-gmp".into(),
+                    state: "running".into(),
+                    pid: 1,
+                    uptime_s: 0.0,
+                };
+                let _ = lcm.publish("TMA_HEARTBEAT", &hb);
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    });
+    let lcm = bus(&p.url);
+    lcm.publish(
+        "ARM_TRAJECTORY_LEFT",
+        &traj(51, &start, &[(0, 0.4)], 6.0, 0),
+    )
+    .unwrap();
+    status_where(&rec, |s| {
+        s.trajectory_id == 51 && s.state == ArmStatus::STATE_EXECUTING
+    })
+    .expect("accepted");
+    beat.store(false, std::sync::atomic::Ordering::Relaxed);
+    let held = status_where(&rec, |s| {
+        s.state == ArmStatus::STATE_HOLDING && s.num_joints == 7
+    })
+    .expect("holds");
+    assert!(
+        held.message.contains("lost heartbeat of test-gmp"),
+        "{}",
+        held.message
+    );
+    lcm.publish(
+        "ARM_TRAJECTORY_LEFT",
+        &traj(52, &held.position, &[(0, 0.05)], 1.0, 0),
+    )
+    .unwrap();
+    let s = status_where(&rec, |s| s.trajectory_id == 52).expect("answered");
+    assert_eq!(s.state, ArmStatus::STATE_REFUSED);
+    assert!(s.message.contains("refused while holding"), "{}", s.message);
+    beat.store(true, std::sync::atomic::Ordering::Relaxed);
+    let s = status_where(&rec, |s| {
+        s.state == ArmStatus::STATE_IDLE && s.message.contains("back")
+    })
+    .expect("resumes");
+    let end = Instant::now() + LONG;
+    let mut ok = false;
+    while !ok && Instant::now() < end {
+        // The status may lag the hold being lifted by a cycle or two.
+        lcm.publish(
+            "ARM_TRAJECTORY_LEFT",
+            &traj(53, &s.position, &[(0, 0.05)], 0.5, 0),
+        )
+        .unwrap();
+        ok = rec
+            .wait::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(2), |s| {
+                s.trajectory_id == 53 && s.state == ArmStatus::STATE_EXECUTING
+            })
+            .is_some();
+    }
+    assert!(ok, "accepted again");
+    done.store(true, std::sync::atomic::Ordering::Relaxed);
+    let _ = beater.join();
+    assert!(p.running("driver"), "{}", p.stderr("driver"));
+}
