@@ -161,7 +161,13 @@ fn main() {
                     .collect::<Vec<_>>()
                     .join(" ")
             };
-            eprintln!("seed {seed}: left {} | right {}", xy(&ol), xy(&or));
+            eprintln!(
+                "seed {seed}: left {} [{:.1} s] | right {} [{:.1} s]",
+                xy(&ol),
+                route_cost(0, &ol),
+                xy(&or),
+                route_cost(1, &or)
+            );
         }
         let rounds = ol.len().max(or.len());
         three_rounds += usize::from(rounds > 2);

@@ -14,7 +14,7 @@
 //! | body `<arm>_palm` | [`FrameId::PALM`] (flange) |
 //! | site `<arm>_tcp` | [`FrameId::TCP`] |
 //! | joint / actuator `<arm>_joint<k>` | joint k (qpos order: left 1…7, left fingers, right 1…7, right fingers, pieces) |
-//! | body `<arm>_finger_<a|b|c>`, joint `<arm>_finger_<x>_joint`, actuator `<arm>_finger_<x>` | gripper fingers, 0 = open |
+//! | body `<arm>_finger_<f>` (f = a, b, c), joint `<arm>_finger_<f>_joint`, actuator `<arm>_finger_<f>` | gripper fingers, 0 = open |
 //! | body / free joint `piece_<id>` | the piece `id` (initially resting on its slot) |
 //! | site `slot_<id>` | the place slot of piece `id` |
 //! | equality weld `grasp_<arm>_<id>` | `<arm>_palm` holds `piece_<id>`; inactive at load |
