@@ -3,6 +3,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod launch_cmd;
+mod model_cmd;
 mod spy;
 mod types;
 
@@ -21,6 +22,10 @@ struct Cli {
 enum Command {
     /// Start every process of a cell from a launch file and supervise them.
     Launch(launch_cmd::Args),
+    /// Generate artefacts of the cell model (the MJCF).
+    Model(model_cmd::ModelArgs),
+    /// Print a seeded random scenario, or check a scenario file against the cell.
+    Scenario(model_cmd::ScenarioArgs),
     /// Run the project's benchmarks and print a table of medians.
     Bench(bench::Args),
     /// List every message type with its LCM fingerprint.
@@ -30,9 +35,14 @@ enum Command {
 }
 
 fn main() -> anyhow::Result<()> {
+    // Die quietly on a closed pipe (`tma types | head`), as C tools do.
+    // SAFETY: restoring the default disposition of one signal at start-up.
+    unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     let cli = Cli::parse();
     match cli.command {
         Command::Launch(a) => launch_cmd::run(a),
+        Command::Model(a) => model_cmd::run_model(a),
+        Command::Scenario(a) => model_cmd::run_scenario(a),
         Command::Bench(a) => bench::run(a),
         Command::Types => types::run(),
         Command::Spy(a) => spy::run(a),
