@@ -240,23 +240,19 @@ impl ArmController {
             finished = t >= d;
         } else if self.braking {
             let mut moving = false;
-            for j in 0..DOF {
+            let accel = &self.cfg.limits.acceleration;
+            for (j, t) in target.iter_mut().enumerate() {
                 let v = self.velocity[j];
-                let slower = (v.abs() - self.cfg.limits.acceleration[j] * dt).max(0.0);
-                let v = slower.copysign(v);
-                target[j] = self.setpoint[j] + v * dt;
+                let v = (v.abs() - accel[j] * dt).max(0.0).copysign(v);
+                *t = self.setpoint[j] + v * dt;
                 moving |= v != 0.0;
             }
             self.braking = moving;
         }
         let mut out = [0.0; DOF];
         self.limiter.limit(&self.setpoint, &target, &mut out);
-        for j in 0..DOF {
-            self.velocity[j] = if dt > 0.0 {
-                (out[j] - self.setpoint[j]) / dt
-            } else {
-                0.0
-            };
+        for ((v, o), s) in self.velocity.iter_mut().zip(&out).zip(&self.setpoint) {
+            *v = if dt > 0.0 { (o - s) / dt } else { 0.0 };
         }
         self.setpoint = out;
         if finished {

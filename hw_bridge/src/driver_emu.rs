@@ -169,14 +169,10 @@ impl DriverModel {
             } else {
                 1.0
             };
-            for j in 0..self.q.len() {
-                let next = self.q[j] + alpha * (cmd[j] - self.q[j]);
-                self.qd[j] = if dt > 0.0 {
-                    (next - self.q[j]) / dt
-                } else {
-                    0.0
-                };
-                self.q[j] = next;
+            for ((q, qd), c) in self.q.iter_mut().zip(&mut self.qd).zip(cmd) {
+                let next = *q + alpha * (c - *q);
+                *qd = if dt > 0.0 { (next - *q) / dt } else { 0.0 };
+                *q = next;
             }
         }
         let n = self.q.len();

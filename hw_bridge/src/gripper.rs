@@ -148,7 +148,7 @@ impl GripperDriver {
             );
         }
         let requested = self.target.map(|t| t.0);
-        let echoed = requested.map_or(true, |p| s.fingers[0].requested == p && s.go);
+        let echoed = requested.is_none_or(|p| s.fingers[0].requested == p && s.go);
         if !echoed || (s.go && s.motion == 0) {
             return (GripperStatus::STATE_MOVING, "moving".into());
         }

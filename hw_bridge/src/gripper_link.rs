@@ -95,7 +95,7 @@ fn run(
             }
             Err(e) => {
                 failures += 1;
-                if failures <= 5 || failures % 100 == 0 {
+                if failures <= 5 || failures.is_multiple_of(100) {
                     tracing::warn!(arm = %cfg.arm, addr = %cfg.addr, error = %e, failures, "gripper link");
                 }
                 Some(e.to_string())

@@ -84,7 +84,7 @@ fn begin(tid: u16, unit: u8, out: &mut Vec<u8>) {
     out.extend_from_slice(&[0, 0, 0, 0, unit]);
 }
 
-fn finish(out: &mut Vec<u8>) {
+fn finish(out: &mut [u8]) {
     let len = (out.len() - 6) as u16;
     out[4..6].copy_from_slice(&len.to_be_bytes());
 }

@@ -252,13 +252,13 @@ fn serve_connection(mut s: TcpStream, shared: &Shared) {
             return;
         }
         let n = shared.requests.fetch_add(1, Ordering::Relaxed) + 1;
-        if shared.cfg.drop_every > 0 && n % shared.cfg.drop_every == 0 {
+        if shared.cfg.drop_every > 0 && n.is_multiple_of(shared.cfg.drop_every) {
             tracing::info!(request = n, "dropping the connection (fault injection)");
             return;
         }
         let req = modbus::parse_request(&pdu);
         let fc = pdu.first().copied().unwrap_or(0);
-        if shared.cfg.exception_every > 0 && n % shared.cfg.exception_every == 0 {
+        if shared.cfg.exception_every > 0 && n.is_multiple_of(shared.cfg.exception_every) {
             modbus::exception_response(h.tid, h.unit, fc, modbus::EX_DEVICE_BUSY, &mut resp);
         } else {
             let mut guard = shared.model.lock().unwrap_or_else(|p| p.into_inner());

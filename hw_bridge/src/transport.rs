@@ -90,7 +90,7 @@ pub fn run(bridge: Bridge, comp: &mut Component, cfg: &TransportConfig) -> Resul
                 Ok(None) => {}
                 Err(e) => {
                     sh.bad_logged += 1;
-                    if sh.bad_logged <= 5 || sh.bad_logged % 1000 == 0 {
+                    if sh.bad_logged <= 5 || sh.bad_logged.is_multiple_of(1000) {
                         tracing::warn!(error = %e, count = sh.bad_logged, "IIWA_STATUS dropped");
                     }
                     return;

@@ -145,8 +145,8 @@ fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
     let mut worst = 0.0f64;
     for c in &cmds[moving..] {
         expected.sample((c.utime - u0) as f64 * 1e-6, &mut q, &mut qd);
-        for j in 0..7 {
-            worst = worst.max((c.joint_position[j] - q[j]).abs());
+        for (a, b) in c.joint_position.iter().zip(&q) {
+            worst = worst.max((a - b).abs());
         }
         assert_eq!(c.joint_position[7..], right0[..], "the right arm holds");
     }
