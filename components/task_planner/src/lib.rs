@@ -1,1 +1,51 @@
-//! tma-task-planner
+//! The Task Planner (TP): which arm handles each piece, and in which order.
+//!
+//! Input is a [`Problem`]: K ≥ 2 arms, p pieces, per arm the arc costs of its
+//! routing graph (time, and distance for BILP) and its reachability. Entry
+//! points:
+//! * [`bilp`] — distance objective, no reachability; the result is flagged
+//!   `valid = false` when an arm got a piece it cannot reach.
+//! * [`rbilp`] — time objective with reachability (HiGHS MILP).
+//! * [`crbilp()`] — R-BILP in a loop with a [`CollisionOracle`]: no-good cut
+//!   per colliding sequence, stop at the first collision-free one.
+//! * [`baseline`] — BSEQ, WSEQ, RSEQ by enumerating every feasible sequence
+//!   ([`enumerate`] has the count and N random draws).
+//! * [`plan`] — dispatch on an [`Algorithm`]: what the TP process and
+//!   `tma plan` call.
+//!
+//! Every entry point takes [`Options`]: the [`Objective`] (the paper's total
+//! time, or the round-synchronised makespan), the [`BalanceRule`], HiGHS
+//! settings and CR-BILP limits. Results are a [`Plan`] holding a
+//! [`Sequence`] (per-arm orders, rounds, move times, totals); both serialise
+//! to JSON. [`synthetic`] generates seeded tasks; [`benches`] registers the
+//! crate's benchmarks.
+#![warn(missing_docs)]
+
+mod bench;
+pub mod crbilp;
+pub mod enumerate;
+mod error;
+mod makespan;
+mod milp;
+mod planner;
+mod problem;
+mod routing;
+mod sequence;
+pub mod space;
+pub mod synthetic;
+
+#[cfg(test)]
+mod proptests;
+#[cfg(test)]
+mod scenarios;
+
+pub use bench::benches;
+pub use crbilp::{crbilp, Collision, CollisionOracle, CollisionVerdict, CrLimits};
+pub use error::{PlanError, UnreachableSide};
+pub use milp::SolverOptions;
+pub use planner::{
+    baseline, bilp, plan, rbilp, Algorithm, Baseline, Objective, Options, Plan, Timings,
+};
+pub use problem::{Arc, ArmInput, CostTable, Metric, Node, PieceId, Problem, Reach};
+pub use sequence::{ArmPlan, Move, Round, RoundTask, Sequence};
+pub use space::{BalanceRule, Space};

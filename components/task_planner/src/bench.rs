@@ -1,0 +1,105 @@
+//! The crate's benchmarks for `tma bench`: time to a proven optimum on
+//! seeded synthetic tasks ([`crate::synthetic`]), set-up outside the timed
+//! closure. Each repetition cycles through 16 instances so the median is not
+//! one lucky task.
+
+use crate::planner::{bilp, rbilp, Objective, Options};
+use crate::problem::Problem;
+use crate::synthetic::SyntheticCell;
+use tma_bench::Bench;
+
+const INSTANCES: u64 = 16;
+
+fn instances(arms: usize, pieces: usize) -> Vec<Problem> {
+    let cell = SyntheticCell::with_arms(arms);
+    (0..INSTANCES)
+        .map(|s| cell.generate(pieces, 1000 + s))
+        .collect()
+}
+
+fn solver_bench(
+    name: &'static str,
+    what: &'static str,
+    arms: usize,
+    pieces: usize,
+    objective: Objective,
+    distance: bool,
+) -> Bench {
+    let problems = instances(arms, pieces);
+    let options = Options {
+        objective,
+        ..Options::default()
+    };
+    let mut next = 0usize;
+    Bench::new(name, what, move || {
+        let pb = &problems[next % problems.len()];
+        next += 1;
+        let r = if distance {
+            bilp(pb, &options)
+        } else {
+            rbilp(pb, &options)
+        };
+        // Our own instances: a failure is a bug the benchmark must not hide.
+        if let Err(e) = std::hint::black_box(r) {
+            panic!("{name}: {e}");
+        }
+    })
+}
+
+/// The task planner's benchmarks.
+pub fn benches() -> Vec<Bench> {
+    use Objective::{Makespan, Total};
+    vec![
+        solver_bench(
+            "bilp_4",
+            "BILP, 4 pieces, 2 arms: build + solve to optimum",
+            2,
+            4,
+            Total,
+            true,
+        ),
+        solver_bench(
+            "rbilp_4",
+            "R-BILP, 4 pieces, 2 arms: build + solve to optimum",
+            2,
+            4,
+            Total,
+            false,
+        ),
+        solver_bench("rbilp_10", "R-BILP, 10 pieces, 2 arms", 2, 10, Total, false),
+        solver_bench("rbilp_15", "R-BILP, 15 pieces, 2 arms", 2, 15, Total, false),
+        solver_bench("rbilp_20", "R-BILP, 20 pieces, 2 arms", 2, 20, Total, false),
+        solver_bench(
+            "rbilp_12_k3",
+            "R-BILP, 12 pieces, 3 arms",
+            3,
+            12,
+            Total,
+            false,
+        ),
+        solver_bench(
+            "rbilp_12_k4",
+            "R-BILP, 12 pieces, 4 arms",
+            4,
+            12,
+            Total,
+            false,
+        ),
+        solver_bench(
+            "makespan_4",
+            "makespan MILP, 4 pieces, 2 arms",
+            2,
+            4,
+            Makespan,
+            false,
+        ),
+        solver_bench(
+            "makespan_8",
+            "makespan MILP, 8 pieces, 2 arms",
+            2,
+            8,
+            Makespan,
+            false,
+        ),
+    ]
+}

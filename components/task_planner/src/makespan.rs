@@ -1,0 +1,157 @@
+//! The position-indexed MILP of the makespan objective (beyond the paper):
+//! minimise Σ_r max_k (time of arm k in round r), with rounds as defined in
+//! [`crate::sequence`].
+//!
+//! Variables: z_kir ∈ {0,1}, arm k handles piece i as its r-th piece
+//! (r < R, R = the longest route the [`Space`] admits); transitions
+//! w_kijr ∈ [0,1] (piece i at r−1, then j at r) and returns e_kir ∈ [0,1]
+//! (piece i at r is the arm's last); per-round maxima m_r ≥ 0.
+//! Constraints: Σ_kr z_kir = 1; Σ_i z_kir ≤ 1; contiguity
+//! Σ_i z_ki(r+1) ≤ Σ_i z_kir; transitions as a flow between consecutive
+//! positions, Σ_j w_kij(r+1) + e_kir = z_kir and Σ_i w_kijr = z_kjr (r ≥ 1),
+//! which forces w and e to the products of the z's at integral z, so they
+//! stay continuous; m_r ≥ t_kr with
+//! t_kr = Σ_i z_kir·c(P_i,D_i) + [r=0]·Σ_i z_ki0·c(H,P_i)
+//!      + Σ_ij w_kijr·c(D_i,P_j) + Σ_i e_kir·c(D_i,H).
+//! Symmetry: none between arms (different bases); contiguity fixes positions.
+
+use crate::error::PlanError;
+use crate::milp::{is_set, Milp, SolverOptions};
+use crate::problem::{Arc, Metric, Problem};
+use crate::space::Space;
+use highs::{Col, RowProblem};
+
+/// The built model and the assignment columns (enough to read and cut a solution).
+pub(crate) struct MakespanModel {
+    milp: Milp,
+    /// `z[k][i][r]`.
+    z: Vec<Vec<Vec<Option<Col>>>>,
+}
+
+impl MakespanModel {
+    /// Builds the model of a validated problem over `space`, minimising `metric`'s makespan.
+    pub fn build(
+        problem: &Problem,
+        metric: Metric,
+        space: &Space,
+        options: &SolverOptions,
+    ) -> Result<Self, PlanError> {
+        let p = space.num_pieces();
+        let kk = space.num_arms();
+        let rounds = (0..kk).map(|k| space.max_load(k)).max().unwrap_or(0);
+        let mut pb = RowProblem::default();
+        let m: Vec<Col> = (0..rounds).map(|_| pb.add_column(1.0, 0.0..)).collect();
+        let mut z = vec![vec![vec![None; rounds]; p]; kk];
+        // (row terms of t_kr) per arm and round, built alongside the columns.
+        let mut t: Vec<Vec<Vec<(Col, f64)>>> = vec![vec![Vec::new(); rounds]; kk];
+        let mut e = vec![vec![vec![None; rounds]; p]; kk];
+        let mut w = vec![vec![vec![vec![None; rounds]; p]; p]; kk];
+        for k in 0..kk {
+            let c = problem.table(k, metric);
+            let ok = &space.allowed[k];
+            let rk = space.max_load(k);
+            for i in (0..p).filter(|&i| ok[i]) {
+                for r in 0..rk {
+                    let col = pb.add_integer_column(0.0, 0.0..=1.0);
+                    z[k][i][r] = Some(col);
+                    let mut cost = c.cost(Arc::PickToPlace(i));
+                    if r == 0 {
+                        cost += c.cost(Arc::HomeToPick(i));
+                    }
+                    t[k][r].push((col, cost));
+                    let ecol = pb.add_column(0.0, 0.0..=1.0);
+                    e[k][i][r] = Some(ecol);
+                    t[k][r].push((ecol, c.cost(Arc::PlaceToHome(i))));
+                    if r >= 1 {
+                        for j in (0..p).filter(|&j| j != i && ok[j]) {
+                            let wcol = pb.add_column(0.0, 0.0..=1.0);
+                            w[k][j][i][r] = Some(wcol);
+                            t[k][r].push((wcol, c.cost(Arc::PlaceToPick(j, i))));
+                        }
+                    }
+                }
+            }
+        }
+        for i in 0..p {
+            let row: Vec<(Col, f64)> = z
+                .iter()
+                .flat_map(|zk| zk[i].iter().flatten().map(|&c| (c, 1.0)))
+                .collect();
+            pb.add_row(1.0..=1.0, &row);
+        }
+        for k in 0..kk {
+            let rk = space.max_load(k);
+            let at = |r: usize| -> Vec<Col> { (0..p).filter_map(|i| z[k][i][r]).collect() };
+            for r in 0..rk {
+                let here = at(r);
+                pb.add_row(..=1.0, here.iter().map(|&c| (c, 1.0)).collect::<Vec<_>>());
+                if r + 1 < rk {
+                    let mut row: Vec<(Col, f64)> = at(r + 1).iter().map(|&c| (c, 1.0)).collect();
+                    row.extend(here.iter().map(|&c| (c, -1.0)));
+                    pb.add_row(..=0.0, &row);
+                }
+                for i in 0..p {
+                    let Some(zi) = z[k][i][r] else { continue };
+                    // Out of i at r: next piece at r+1 or home.
+                    let mut out = vec![(zi, -1.0)];
+                    out.extend(e[k][i][r].map(|c| (c, 1.0)));
+                    if r + 1 < rk {
+                        out.extend((0..p).filter_map(|j| w[k][i][j][r + 1]).map(|c| (c, 1.0)));
+                    }
+                    pb.add_row(0.0..=0.0, &out);
+                    // Into i at r ≥ 1: from some piece at r−1.
+                    if r >= 1 {
+                        let mut into = vec![(zi, -1.0)];
+                        into.extend((0..p).filter_map(|j| w[k][j][i][r]).map(|c| (c, 1.0)));
+                        pb.add_row(0.0..=0.0, &into);
+                    }
+                }
+                let mut row = std::mem::take(&mut t[k][r]);
+                row.push((m[r], -1.0));
+                pb.add_row(..=0.0, &row);
+            }
+        }
+        Ok(Self {
+            milp: Milp::new(pb, options)?,
+            z,
+        })
+    }
+
+    /// Solves; `Ok(None)` when no sequence is left, else per-arm orders.
+    pub fn solve(&mut self) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
+        let Some(x) = self.milp.solve()? else {
+            return Ok(None);
+        };
+        let orders = self
+            .z
+            .iter()
+            .map(|zk| {
+                let rounds = zk.first().map_or(0, Vec::len);
+                (0..rounds)
+                    .map_while(|r| (0..zk.len()).find(|&i| zk[i][r].is_some_and(|c| is_set(&x, c))))
+                    .collect()
+            })
+            .collect();
+        Ok(Some(orders))
+    }
+
+    /// Adds the no-good cut removing exactly `orders`: Σ of its p chosen
+    /// z_kir ≤ p − 1 (every piece is placed once, so any other solution
+    /// differs in at least one of them).
+    pub fn exclude(&mut self, orders: &[Vec<usize>]) -> Result<(), PlanError> {
+        let mut terms = Vec::new();
+        for (k, o) in orders.iter().enumerate() {
+            for (r, &i) in o.iter().enumerate() {
+                let col = self.z[k][i].get(r).copied().flatten();
+                terms.push((
+                    col.ok_or(PlanError::Solver {
+                        status: format!("arm {k}: sequence outside the model"),
+                    })?,
+                    1.0,
+                ));
+            }
+        }
+        self.milp
+            .add_row(f64::NEG_INFINITY, terms.len() as f64 - 1.0, &terms)
+    }
+}

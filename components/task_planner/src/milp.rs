@@ -1,0 +1,119 @@
+//! A thin incremental wrapper over a HiGHS MILP: build once, solve, add rows
+//! (no-good or subtour cuts), solve again on the same HiGHS instance.
+
+use crate::error::PlanError;
+use highs::{Col, HighsModelStatus, HighsOptionValue, Model, RowProblem, Sense};
+use serde::Serialize;
+
+/// HiGHS settings for every solve.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SolverOptions {
+    /// Wall-time limit of one solve, seconds; hitting it is a
+    /// [`PlanError::Solver`] (the planner reports only proven optima).
+    pub time_limit_s: f64,
+    /// HiGHS threads. 1 by default: these models are small and threads cost
+    /// more start-up than they save.
+    pub threads: u32,
+    /// HiGHS presolve.
+    pub presolve: bool,
+    /// Print HiGHS's log to the console (diagnosis only).
+    pub log: bool,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            time_limit_s: 60.0,
+            threads: 1,
+            presolve: true,
+            log: false,
+        }
+    }
+}
+
+/// A HiGHS model kept across solves.
+pub(crate) struct Milp {
+    /// `None` only transiently while HiGHS owns it during a solve.
+    model: Option<Model>,
+}
+
+impl Milp {
+    /// Hands the problem to HiGHS with `options` and proven-optimal gaps.
+    pub fn new(problem: RowProblem, options: &SolverOptions) -> Result<Self, PlanError> {
+        let mut model = Model::try_new(problem).map_err(|s| PlanError::Solver {
+            status: format!("{s:?}"),
+        })?;
+        model.set_sense(Sense::Minimise);
+        option(&mut model, "threads", options.threads.max(1) as i32)?;
+        option(
+            &mut model,
+            "presolve",
+            if options.presolve { "on" } else { "off" },
+        )?;
+        option(&mut model, "time_limit", options.time_limit_s)?;
+        // Proven optimum: the default relative gap (1e-4) could stop at a
+        // near-optimal solution and break BSEQ == R-BILP.
+        option(&mut model, "mip_rel_gap", 0.0)?;
+        option(&mut model, "mip_abs_gap", 1e-9)?;
+        // Measured on the bench instances: the feasibility-jump heuristic
+        // costs more than it saves on these small models (rbilp_4 median of
+        // per-instance minima 1.8 ms → 0.8 ms).
+        option(&mut model, "mip_heuristic_run_feasibility_jump", false)?;
+        if options.log {
+            option(&mut model, "output_flag", true)?;
+            option(&mut model, "log_to_console", true)?;
+        }
+        Ok(Self { model: Some(model) })
+    }
+
+    /// Solves; `Ok(None)` when infeasible, the column values when optimal.
+    pub fn solve(&mut self) -> Result<Option<Vec<f64>>, PlanError> {
+        let model = self.model.take().ok_or(PlanError::Solver {
+            status: "model lost after a failed solve".into(),
+        })?;
+        let solved = model.try_solve().map_err(|s| PlanError::Solver {
+            status: format!("{s:?}"),
+        })?;
+        let status = solved.status();
+        let out = match status {
+            HighsModelStatus::Optimal => Ok(Some(solved.get_solution().columns().to_vec())),
+            HighsModelStatus::Infeasible => Ok(None),
+            other => Err(PlanError::Solver {
+                status: format!("{other:?}"),
+            }),
+        };
+        self.model = Some(Model::from(solved));
+        out
+    }
+
+    /// Adds the row `lower ≤ Σ coef·col ≤ upper` for the next solve.
+    pub fn add_row(
+        &mut self,
+        lower: f64,
+        upper: f64,
+        terms: &[(Col, f64)],
+    ) -> Result<(), PlanError> {
+        let model = self.model.as_mut().ok_or(PlanError::Solver {
+            status: "model lost after a failed solve".into(),
+        })?;
+        model
+            .try_add_row(lower..=upper, terms.iter().copied())
+            .map_err(|s| PlanError::Solver {
+                status: format!("adding a cut: {s:?}"),
+            })?;
+        Ok(())
+    }
+}
+
+fn option<V: HighsOptionValue>(model: &mut Model, name: &str, value: V) -> Result<(), PlanError> {
+    model
+        .try_set_option(name, value)
+        .map_err(|_| PlanError::Solver {
+            status: format!("HiGHS refused option {name}"),
+        })
+}
+
+/// Whether a binary column is set in a solution.
+pub(crate) fn is_set(values: &[f64], col: Col) -> bool {
+    values.get(col.index()).is_some_and(|&v| v > 0.5)
+}

@@ -1,0 +1,304 @@
+//! The entry points: BILP, R-BILP and the enumerated baselines, their options
+//! and the [`Plan`] they return. CR-BILP lives in [`crate::crbilp`];
+//! [`plan`] dispatches on an [`Algorithm`] for the process and `tma plan`.
+
+use crate::crbilp::{self, CollisionOracle, CollisionVerdict, CrLimits};
+use crate::enumerate::{self, DEFAULT_LIMIT};
+use crate::error::PlanError;
+use crate::makespan::MakespanModel;
+use crate::milp::SolverOptions;
+use crate::problem::{Metric, Problem};
+use crate::routing::RoutingModel;
+use crate::sequence::{objective_value, Sequence};
+use crate::space::{BalanceRule, Space};
+use serde::Serialize;
+use std::time::Instant;
+
+/// What the MILP minimises.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// Σ of every move (the paper's objective).
+    #[default]
+    Total,
+    /// Σ_r max_k (time of arm k in round r): what round-synchronised
+    /// simultaneous execution takes (beyond the paper).
+    Makespan,
+}
+
+/// The planning algorithms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Distance objective, no reachability; the result is checked afterwards.
+    Bilp,
+    /// Time objective with reachability.
+    RBilp,
+    /// R-BILP in a loop with a collision oracle.
+    CrBilp,
+    /// Best enumerated sequence.
+    Bseq,
+    /// Worst enumerated sequence.
+    Wseq,
+    /// Seeded uniform random feasible sequence.
+    Rseq,
+}
+
+/// Options shared by every algorithm.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Options {
+    /// What is minimised (BSEQ/WSEQ rank by it too).
+    pub objective: Objective,
+    /// The cost table minimised; `None`: the algorithm's own (distance for
+    /// BILP, time otherwise). Reachability is still the algorithm's.
+    pub metric: Option<Metric>,
+    /// The balance constraint.
+    pub balance: BalanceRule,
+    /// HiGHS settings.
+    pub solver: SolverOptions,
+    /// CR-BILP's limits.
+    pub limits: CrLimits,
+    /// RSEQ's seed.
+    pub seed: u64,
+    /// Most sequences an enumeration may visit.
+    pub enumeration_limit: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            objective: Objective::Total,
+            metric: None,
+            balance: BalanceRule::Auto,
+            solver: SolverOptions::default(),
+            limits: CrLimits::default(),
+            seed: 0,
+            enumeration_limit: DEFAULT_LIMIT,
+        }
+    }
+}
+
+/// Wall times of a run, as in the paper's Table 1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// Building and solving the MILP(s), or enumerating: milliseconds.
+    pub sequence_ms: f64,
+    /// Time spent in the collision oracle, milliseconds.
+    pub collision_check_ms: f64,
+}
+
+/// A planner's answer.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Plan {
+    /// Which algorithm produced it.
+    pub algorithm: Algorithm,
+    /// The objective it minimised.
+    pub objective: Objective,
+    /// The metric of `objective_value` (BILP: distance, else time).
+    pub metric: Metric,
+    /// The sequence.
+    pub sequence: Sequence,
+    /// The objective under `metric` (for R-BILP total: = `estimated_total_s`).
+    pub objective_value: f64,
+    /// Sequences solved (and checked, for CR-BILP); 1 for BILP/R-BILP; 0 for baselines.
+    pub iterations: usize,
+    /// `None` where nothing was checked; for CR-BILP whether the returned
+    /// sequence passed the oracle (false: the fallback, the first sequence).
+    pub collision_free: Option<bool>,
+    /// The collisions the oracle reported, one per colliding iteration.
+    pub collisions: Vec<crbilp::Collision>,
+    /// False when an arm got a piece it cannot reach (BILP only).
+    pub valid: bool,
+    /// The balance cap in force (`None`: none).
+    pub balance_cap: Option<usize>,
+    /// Number of feasible sequences, for the enumerated baselines.
+    pub feasible_sequences: Option<u64>,
+    /// Wall times.
+    pub timings: Timings,
+}
+
+/// Either MILP, behind one interface for the CR-BILP loop.
+pub(crate) enum SequenceModel {
+    Routing(RoutingModel),
+    Makespan(MakespanModel),
+}
+
+impl SequenceModel {
+    pub fn build(
+        problem: &Problem,
+        metric: Metric,
+        space: &Space,
+        o: &Options,
+    ) -> Result<Self, PlanError> {
+        Ok(match o.objective {
+            Objective::Total => {
+                Self::Routing(RoutingModel::build(problem, metric, space, &o.solver)?)
+            }
+            Objective::Makespan => {
+                Self::Makespan(MakespanModel::build(problem, metric, space, &o.solver)?)
+            }
+        })
+    }
+
+    pub fn solve(&mut self) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
+        match self {
+            Self::Routing(m) => m.solve(),
+            Self::Makespan(m) => m.solve(),
+        }
+    }
+
+    pub fn exclude(&mut self, orders: &[Vec<usize>]) -> Result<(), PlanError> {
+        match self {
+            Self::Routing(m) => m.exclude(orders),
+            Self::Makespan(m) => m.exclude(orders),
+        }
+    }
+}
+
+pub(crate) fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Solves one MILP and wraps the optimum.
+fn solve_once(
+    problem: &Problem,
+    algorithm: Algorithm,
+    metric: Metric,
+    use_reach: bool,
+    o: &Options,
+) -> Result<Plan, PlanError> {
+    let t = Instant::now();
+    let metric = o.metric.unwrap_or(metric);
+    problem.validate(metric, use_reach)?;
+    let space = Space::new(problem, use_reach, o.balance)?;
+    let mut model = SequenceModel::build(problem, metric, &space, o)?;
+    let orders = model.solve()?.ok_or(PlanError::Infeasible)?;
+    let mut plan = wrap(problem, algorithm, metric, o, &space, orders);
+    plan.iterations = 1;
+    plan.timings.sequence_ms = ms(t);
+    Ok(plan)
+}
+
+/// A plan of `orders` with no iterations, checks or timings yet.
+pub(crate) fn wrap(
+    problem: &Problem,
+    algorithm: Algorithm,
+    metric: Metric,
+    o: &Options,
+    space: &Space,
+    orders: Vec<Vec<usize>>,
+) -> Plan {
+    let objective_value = objective_value(problem, metric, o.objective, &orders);
+    let sequence = Sequence::from_orders(problem, orders);
+    Plan {
+        algorithm,
+        objective: o.objective,
+        metric,
+        valid: sequence.valid,
+        sequence,
+        objective_value,
+        iterations: 0,
+        collision_free: None,
+        collisions: Vec::new(),
+        balance_cap: space.cap,
+        feasible_sequences: None,
+        timings: Timings::default(),
+    }
+}
+
+/// BILP: minimises the end-effector distance without reachability, then
+/// checks the result: `valid = false` (and [`Sequence::unreachable`] lists
+/// why) when an arm got a piece it cannot reach. Needs distance tables.
+pub fn bilp(problem: &Problem, options: &Options) -> Result<Plan, PlanError> {
+    solve_once(problem, Algorithm::Bilp, Metric::Distance, false, options)
+}
+
+/// R-BILP: minimises the estimated time with the reachability constraint;
+/// an unreachable piece is a [`PlanError::Unreachable`].
+pub fn rbilp(problem: &Problem, options: &Options) -> Result<Plan, PlanError> {
+    solve_once(problem, Algorithm::RBilp, Metric::Time, true, options)
+}
+
+/// Which enumerated baseline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Baseline {
+    /// BSEQ.
+    Best,
+    /// WSEQ.
+    Worst,
+    /// RSEQ with [`Options::seed`].
+    Random,
+}
+
+/// A baseline over the R-BILP feasible space (reachability, the same balance
+/// rule), ranked by [`Options::objective`] under the metric (time unless
+/// [`Options::metric`] says otherwise).
+pub fn baseline(problem: &Problem, which: Baseline, o: &Options) -> Result<Plan, PlanError> {
+    let t = Instant::now();
+    let metric = o.metric.unwrap_or(Metric::Time);
+    problem.validate(metric, true)?;
+    let space = Space::new(problem, true, o.balance)?;
+    let (algorithm, orders, count) = match which {
+        Baseline::Best | Baseline::Worst => {
+            let e = enumerate::extremes(problem, &space, metric, o.objective, o.enumeration_limit)?;
+            if which == Baseline::Best {
+                (Algorithm::Bseq, e.best, e.count)
+            } else {
+                (Algorithm::Wseq, e.worst, e.count)
+            }
+        }
+        Baseline::Random => {
+            let mut draw = enumerate::random_sequences(&space, 1, o.seed, o.enumeration_limit)?;
+            let count = enumerate::count(&space, o.enumeration_limit)?;
+            (
+                Algorithm::Rseq,
+                draw.pop().ok_or(PlanError::Infeasible)?,
+                count,
+            )
+        }
+    };
+    let mut plan = wrap(problem, algorithm, metric, o, &space, orders);
+    plan.timings.sequence_ms = ms(t);
+    plan.feasible_sequences = Some(count);
+    Ok(plan)
+}
+
+/// Runs `algorithm`. CR-BILP needs `oracle`; for the others an oracle, when
+/// given, checks the result once (`collision_free` is then set), which is how
+/// the paper's Table 2 counts colliding R-BILP sequences.
+pub fn plan(
+    problem: &Problem,
+    algorithm: Algorithm,
+    options: &Options,
+    oracle: Option<&mut dyn CollisionOracle>,
+) -> Result<Plan, PlanError> {
+    let mut result = match algorithm {
+        Algorithm::CrBilp => {
+            return crbilp::crbilp(problem, options, oracle.ok_or(PlanError::MissingOracle)?)
+        }
+        Algorithm::Bilp => bilp(problem, options)?,
+        Algorithm::RBilp => rbilp(problem, options)?,
+        Algorithm::Bseq => baseline(problem, Baseline::Best, options)?,
+        Algorithm::Wseq => baseline(problem, Baseline::Worst, options)?,
+        Algorithm::Rseq => baseline(problem, Baseline::Random, options)?,
+    };
+    if let Some(oracle) = oracle {
+        let t = Instant::now();
+        let verdict = oracle.check(&result.sequence);
+        result.timings.collision_check_ms = ms(t);
+        match verdict {
+            CollisionVerdict::Free => result.collision_free = Some(true),
+            CollisionVerdict::Collision(c) => {
+                result.collision_free = Some(false);
+                result.collisions.push(c);
+            }
+            CollisionVerdict::Unavailable { reason } => {
+                return Err(PlanError::Oracle {
+                    iteration: 1,
+                    reason,
+                })
+            }
+        }
+    }
+    Ok(result)
+}
