@@ -1,0 +1,32 @@
+//! Prints this crate's benchmark medians and the realtime factor derived from `sim_step`.
+//!
+//! `cargo run --release -p tma-sim-bridge --example sim_bench` (until `tma bench` gathers it).
+
+use tma_bench::{measure, Budget};
+use tma_sim_bridge::bench::{benches, cell_mjcf_path, realtime_factor};
+use tma_sim_bridge::mujoco::Model;
+
+fn main() {
+    let path = cell_mjcf_path();
+    let dt = match Model::from_xml_file(&path) {
+        Ok(m) => m.timestep(),
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+    };
+    for mut b in benches() {
+        let m = measure(&mut b, Budget::default());
+        println!(
+            "{:<22} median {:>8.1} µs  p10 {:>8.1}  p90 {:>8.1}  ({} runs)  {}",
+            m.name, m.median_us, m.p10_us, m.p90_us, m.runs, m.what
+        );
+        if m.name == "sim_step" {
+            println!(
+                "{:<22} {:>8.1} x real time at dt = {dt} s (dt / sim_step median)",
+                "sim_realtime_factor",
+                realtime_factor(dt, m.median_us)
+            );
+        }
+    }
+}
