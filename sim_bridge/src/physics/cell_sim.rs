@@ -117,6 +117,11 @@ impl CellSim {
     pub fn data(&self) -> &Data {
         &self.data
     }
+    /// The model with the state mutably, for callers that need `&mut Data`
+    /// (e.g. the renderer's `mjv_updateScene`); the model stays read-only.
+    pub fn model_and_data_mut(&mut self) -> (&Model, &mut Data) {
+        (&self.model, &mut self.data)
+    }
     /// What was found in the model.
     pub fn layout(&self) -> &CellLayout {
         &self.layout
