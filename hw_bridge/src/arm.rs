@@ -6,7 +6,9 @@
 //! * `IDLE`: holding the last setpoint (at start: the measured position, never
 //!   zero); also after a trajectory finished (progress 1).
 //! * `EXECUTING`: following a trajectory at the driver's clock; before its
-//!   start time it holds the first point.
+//!   start time it holds the first point. A start time already past (by
+//!   less than `max_age_s`) starts the trajectory on the next cycle, late but
+//!   whole, instead of jumping into its middle.
 //! * `HOLDING`: a hold (e-stop, lost heartbeat, stale status) ended the
 //!   trajectory; the setpoint brakes to rest within the acceleration limits
 //!   ([`ArmController::hold`]) or stays where it was ([`ArmController::freeze`],
@@ -188,7 +190,9 @@ impl ArmController {
                     max_s: self.cfg.max_ahead_s,
                 });
             }
-            Some(driver_now + (msg.start_utime - now_utime))
+            // A start already past (but not stale) begins now rather than
+            // mid-way: catching up would move faster than the trajectory.
+            (ahead_s > 0.0).then(|| driver_now + (msg.start_utime - now_utime))
         };
         for j in 0..DOF {
             let (s, m) = (traj.start()[j], self.measured[j]);

@@ -86,6 +86,17 @@ fn a_start_time_in_the_wall_clock_maps_to_the_driver_clock() {
 }
 
 #[test]
+fn a_start_time_just_past_starts_now_instead_of_mid_way() {
+    let mut a = arm();
+    let wall_now = 1_700_000_000_000_000;
+    a.accept(&traj(2, HOME, 0.2, 1.0, wall_now - 300_000), wall_now, None)
+        .unwrap();
+    assert_eq!(*a.step(&HOME, T0 + 5000), HOME, "t = 0 on the first cycle");
+    let second = a.step(&HOME, T0 + 10_000)[0] - HOME[0];
+    assert!(second > 0.0 && second < 1e-4, "{second}");
+}
+
+#[test]
 fn refusals_say_why() {
     let mut a = arm();
     let mut away = HOME;

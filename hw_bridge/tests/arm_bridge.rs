@@ -195,6 +195,27 @@ fn bad_trajectories_are_refused_with_the_reason_and_nothing_moves() {
         );
         assert_eq!(s.commanded, start, "nothing moved");
     }
+    // Bytes that are no message on the bridge's inputs are dropped, not fatal.
+    for ch in [
+        "IIWA_STATUS",
+        "ARM_TRAJECTORY_LEFT",
+        "TMA_ESTOP",
+        "TMA_HEARTBEAT",
+    ] {
+        lcm.publish_raw(ch, &[0xde, 0xad, 0xbe, 0xef]).unwrap();
+    }
+    rec.clear();
+    let s = status_where(&rec, |s| s.num_joints == 7).expect("still reporting");
+    assert_eq!(s.commanded, start);
+    assert!(p.running("bridge"), "{}", p.stderr("bridge"));
+    let end = Instant::now() + LONG;
+    while !p.stderr("bridge").contains("IIWA_STATUS dropped") && Instant::now() < end {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        p.stderr("bridge").contains("IIWA_STATUS dropped"),
+        "garbage status logged"
+    );
     assert!(p.running("driver"), "{}", p.stderr("driver"));
 }
 
