@@ -36,11 +36,7 @@ fn run(out: &Path, frames: usize) -> Result<(), Box<dyn std::error::Error>> {
         },
     );
     let z = cell.table_top() + 0.5 * cell.piece_size().z;
-    sim.set_piece_pose(
-        red,
-        [pick.x, pick.y, z],
-        [(0.2f64).cos(), 0.0, 0.0, (0.2f64).sin()],
-    )?;
+    sim.set_piece_planar(red, pick.x, pick.y, z, pick.yaw)?;
     let round = cell.simple_round(cell.arm("left")?, &pick, &place)?;
     sim.execute(0, ArmTrajectory::from(&round.trajectory), 0.0, 1)?;
     let mut r = Renderer::new(sim.model(), 480, 360)?;

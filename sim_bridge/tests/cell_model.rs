@@ -203,26 +203,26 @@ fn a_planned_round_is_tracked_within_tolerance_and_on_time() {
     );
 }
 
+/// Where the pick-and-place test puts the red piece, and the red slot of `cell.toml`.
+const PICK: PlanarPose = PlanarPose {
+    x: -0.12,
+    y: 0.08,
+    yaw: 0.4,
+};
+const SLOT_RED: PlanarPose = PlanarPose {
+    x: -0.1,
+    y: 0.4,
+    yaw: 0.0,
+};
+
 #[test]
 fn a_pick_and_place_puts_the_piece_in_its_slot_within_1cm_and_5deg() {
     let cell = cell();
     let mut s = sim(&cell);
     let red = s.layout().piece_index("piece_red").expect("red");
-    let (pick, place) = (
-        PlanarPose {
-            x: -0.12,
-            y: 0.08,
-            yaw: 0.4,
-        },
-        PlanarPose {
-            x: -0.1,
-            y: 0.4,
-            yaw: 0.0,
-        },
-    );
+    let (pick, place) = (PICK, SLOT_RED);
     let z = cell.table_top() + 0.5 * cell.piece_size().z;
-    let (h, c) = ((0.5 * pick.yaw).sin(), (0.5 * pick.yaw).cos());
-    s.set_piece_pose(red, [pick.x, pick.y, z], [c, 0.0, 0.0, h])
+    s.set_piece_planar(red, pick.x, pick.y, z, pick.yaw)
         .expect("place the piece");
     let round = cell
         .simple_round(cell.arm("left").expect("arm"), &pick, &place)

@@ -198,6 +198,19 @@ impl CellSim {
         Ok(())
     }
 
+    /// Places a piece upright at `(x, y, z)` (m) turned by `yaw` (rad) about the vertical, at rest.
+    pub fn set_piece_planar(
+        &mut self,
+        piece: usize,
+        x: f64,
+        y: f64,
+        z: f64,
+        yaw: f64,
+    ) -> Result<(), PhysicsError> {
+        let (h, c) = ((0.5 * yaw).sin(), (0.5 * yaw).cos());
+        self.set_piece_pose(piece, [x, y, z], [c, 0.0, 0.0, h])
+    }
+
     /// A piece's position (m) and orientation (`[w x y z]`), world frame.
     pub fn piece_pose(&self, piece: usize) -> Result<([f64; 3], [f64; 4]), PhysicsError> {
         let p = self.piece(piece)?;
