@@ -22,6 +22,9 @@
 //! what happens before it was ever seen). A hold ends the trajectory (braking,
 //! or for a stale driver keeping the setpoint) and refuses new ones until its
 //! cause is gone; then the arms go `IDLE` and wait for a new trajectory.
+//! After a stale driver speaks again the start-up window applies anew (it
+//! may be a restarted driver), so the next command is again the measured
+//! position, 0.3 s later.
 
 use crate::arm::{ArmConfig, ArmController};
 use crate::error::Result;
@@ -298,13 +301,19 @@ impl Bridge {
                 .push_str(&format!("holding: {}", self.gmp.reason(now_utime))),
             None => {}
         }
+        if previous == Some(HoldCause::StaleStatus) && cause != Some(HoldCause::StaleStatus) {
+            // A driver that was silent may be a restarted one, which aborts on
+            // a command within 0.25 s of its first status: start up again.
+            self.first_status = None;
+            self.commanding = false;
+        }
         for arm in &mut self.arms {
             match cause {
                 Some(HoldCause::StaleStatus) => arm.freeze(&self.reason),
                 Some(_) => arm.hold(&self.reason),
                 None => arm.release(match previous {
                     Some(HoldCause::Estop) => "e-stop released; waiting for a trajectory",
-                    Some(HoldCause::StaleStatus) => "IIWA_STATUS resumed after a gap; the trajectory was stopped, waiting for a new one",
+                    Some(HoldCause::StaleStatus) => "IIWA_STATUS resumed after a gap; the trajectory was stopped; start-up again, then waiting for a new one",
                     _ => "global motion planner back; waiting for a trajectory",
                 }),
             }

@@ -179,6 +179,28 @@ fn stale_status_freezes_and_resumes_idle() {
     b.on_status(&status(u + 25_000, &q), w + 25_000).unwrap();
     assert_eq!(b.arm(0).state(), ArmStatus::STATE_IDLE);
     assert!(b.arm(0).message().contains("resumed"));
+    // Start-up again: it may be a restarted driver.
+    assert!(!b.commanding());
+    let mut moved = q.clone();
+    moved[0] += 0.001;
+    let (mut uu, mut ww) = (u + 25_000, w + 25_000);
+    let mut first = None;
+    while first.is_none() {
+        uu += 5000;
+        ww += 5000;
+        first = b
+            .on_status(&status(uu, &moved), ww)
+            .unwrap()
+            .map(|c| c.to_vec());
+    }
+    assert!(uu - (u + 25_000) >= 300_000);
+    let c = tma_lcmtypes::drake::LcmtIiwaCommand::decode(&first.unwrap()).unwrap();
+    assert_eq!(
+        c.joint_position, moved,
+        "first command after the gap is the measured position"
+    );
+    let (u, w) = (uu - 25_000, ww - 25_000);
+    let q = moved;
     // A gap in the driver's own clock is caught even when the bridge was on time.
     b.on_trajectory(
         0,

@@ -409,3 +409,45 @@ fn a_lost_planner_heartbeat_holds_only_after_it_was_seen() {
     let _ = beater.join();
     assert!(p.running("driver"), "{}", p.stderr("driver"));
 }
+
+#[test]
+fn a_restarted_driver_is_not_commanded_inside_its_start_up_guard() {
+    let (mut p, rec, start) = cell("restart", &["--stale-after-s", "0.1"]);
+    p.signal("driver", libc::SIGKILL);
+    status_where(&rec, |s| {
+        s.state == ArmStatus::STATE_HOLDING && s.message.contains("no IIWA_STATUS")
+    })
+    .expect("holds while no driver runs");
+    // The new driver aborts on a command within 0.25 s of its first status.
+    p.spawn("driver2", DRIVER, &[], true);
+    let back = status_where(&rec, |s| {
+        s.state == ArmStatus::STATE_IDLE && s.message.contains("resumed")
+    })
+    .expect("resumes");
+    let end = Instant::now() + LONG;
+    let mut ok = false;
+    while !ok && Instant::now() < end {
+        // Until the start-up window has passed the trajectory is refused; retry.
+        bus(&p.url)
+            .publish(
+                "ARM_TRAJECTORY_LEFT",
+                &traj(61, &back.position, &[(0, 0.1)], 0.5, 0),
+            )
+            .unwrap();
+        ok = rec
+            .wait::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(1), |s| {
+                s.trajectory_id == 61 && s.state == ArmStatus::STATE_IDLE && s.progress == 1.0
+            })
+            .is_some();
+    }
+    assert!(ok, "runs on the new driver");
+    assert_eq!(
+        back.position, start,
+        "the new driver starts where the arm is"
+    );
+    assert!(
+        p.running("driver2"),
+        "the restarted driver aborted: {}",
+        p.stderr("driver2")
+    );
+}
