@@ -291,3 +291,29 @@ fn the_step_bench_advances_the_simulation_and_reports_a_realtime_factor() {
         "the small fixture runs faster than real time: {factor}"
     );
 }
+
+#[test]
+fn reset_returns_to_the_reference_state_with_nothing_held() {
+    let mut s = sim();
+    let t = ArmTrajectory::smooth_move(&HOME, &[0.3, -0.6, 1.4], 1.0, 11).expect("traj");
+    s.execute(0, t, 0.0, 5).expect("accepted");
+    // Put a piece in the right hand and grasp it, so there is a weld to switch off.
+    let tcp = s
+        .model()
+        .name_to_id(tma_sim_bridge::mujoco::ObjType::Site, "right_tcp")
+        .expect("tcp");
+    let p = s.data().site_xpos(tcp).expect("site");
+    s.set_piece_pose(1, p, [1.0, 0.0, 0.0, 0.0]).expect("place");
+    assert_eq!(s.gripper(1, GripperCommand::Close).expect("close"), Some(1));
+    s.run_until(0.3).expect("run");
+    s.reset().expect("reset");
+    assert_eq!((s.time(), s.holding(0), s.holding(1)), (0.0, None, None));
+    assert!((0..s.model().neq()).all(|eq| !s.model().is_eq_active(eq)));
+    assert!(s.arm_status(0).expect("status").trajectory.is_none());
+    let q0 = s.arm_status(1).expect("status").q;
+    s.run_until(0.2).expect("run after reset");
+    assert!(
+        max_abs_diff(&s.arm_status(1).expect("status").q, &q0) < 0.05,
+        "holds its qpos0"
+    );
+}

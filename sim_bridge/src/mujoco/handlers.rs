@@ -131,6 +131,7 @@ mod tests {
             })
         );
         // A second one works as well: the hook stays installed.
+        // SAFETY: as above.
         let r2 = guarded("again", || unsafe { sys::mju_error(c"second".as_ptr()) });
         assert!(matches!(r2, Err(MjError::Engine { .. })));
     }

@@ -153,6 +153,28 @@ impl CellSim {
         }
     }
 
+    /// Back to the model's reference state (`mj_resetData`): time 0, every arm
+    /// holding its `qpos0`, no trajectories, grippers open, every grasp weld off.
+    /// Also the way out after a MuJoCo error has poisoned the state.
+    pub fn reset(&mut self) -> Result<(), PhysicsError> {
+        self.model.reset(&mut self.data)?;
+        for k in 0..self.arms.len() {
+            for &(_, eq, _) in &self.layout.arms[k].grasp_welds {
+                self.model.set_eq_active(eq, false)?;
+            }
+            let rt = &mut self.arms[k];
+            for (h, &i) in rt.hold.iter_mut().zip(&self.layout.arms[k].qpos) {
+                *h = self.data.qpos()[i];
+            }
+            rt.running = None;
+            rt.holding = None;
+            rt.gripper = GripperCommand::Open;
+            self.apply_fingers(k);
+        }
+        self.model.forward(&mut self.data)?;
+        Ok(())
+    }
+
     /// Places an arm at `q` at rest and makes it hold there (drops any trajectory).
     pub fn set_arm_joints(&mut self, arm: usize, q: &[f64]) -> Result<(), PhysicsError> {
         self.arm_checked(arm)?;
