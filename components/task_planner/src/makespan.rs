@@ -38,7 +38,7 @@ impl MakespanModel {
     ) -> Result<Self, PlanError> {
         let p = space.num_pieces();
         let kk = space.num_arms();
-        let rounds = (0..kk).map(|k| space.max_load(k)).max().unwrap_or(0);
+        let rounds = space.longest_route();
         let mut pb = RowProblem::default();
         let m: Vec<Col> = (0..rounds).map(|_| pb.add_column(1.0, 0.0..)).collect();
         let mut z = vec![vec![vec![None; rounds]; p]; kk];

@@ -62,7 +62,7 @@ impl RoutingModel {
             }
         }
         // Longest possible route, for MTZ.
-        let longest = (0..kk).map(|k| space.max_load(k)).max().unwrap_or(1).max(2) as f64;
+        let longest = space.longest_route().max(2) as f64;
         let u: Vec<Col> = (0..p).map(|_| pb.add_column(0.0, 1.0..=longest)).collect();
 
         for i in 0..p {

@@ -85,6 +85,14 @@ impl Space {
         self.cap.map_or(n, |c| c.min(n))
     }
 
+    /// The longest route any arm can get: the number of rounds at most.
+    pub fn longest_route(&self) -> usize {
+        (0..self.num_arms())
+            .map(|k| self.max_load(k))
+            .max()
+            .unwrap_or(0)
+    }
+
     /// Whether per-arm orders (piece indices) lie in this space: every piece
     /// exactly once, on an allowed arm, within the cap.
     pub fn admits(&self, orders: &[Vec<usize>]) -> bool {
