@@ -73,6 +73,28 @@ fn traj(
     }
 }
 
+/// Publishes `msg` (again each second: it is refused while a hold or the
+/// start-up window lasts) until a status for it satisfies `pred`.
+fn send_until(
+    url: &str,
+    rec: &Recorder,
+    msg: &JointTrajectory,
+    pred: impl Fn(&ArmStatus) -> bool,
+) -> bool {
+    let lcm = bus(url);
+    let end = Instant::now() + LONG;
+    while Instant::now() < end {
+        lcm.publish("ARM_TRAJECTORY_LEFT", msg).unwrap();
+        let hit = rec.wait::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(1), |s| {
+            s.trajectory_id == msg.trajectory_id && pred(s)
+        });
+        if hit.is_some() {
+            return true;
+        }
+    }
+    false
+}
+
 fn status_where(rec: &Recorder, pred: impl Fn(&ArmStatus) -> bool) -> Option<ArmStatus> {
     rec.wait::<ArmStatus>("ARM_STATUS_LEFT", LONG, pred)
 }
@@ -389,21 +411,13 @@ fn a_lost_planner_heartbeat_holds_only_after_it_was_seen() {
         s.state == ArmStatus::STATE_IDLE && s.message.contains("back")
     })
     .expect("resumes");
-    let end = Instant::now() + LONG;
-    let mut ok = false;
-    while !ok && Instant::now() < end {
-        // The status may lag the hold being lifted by a cycle or two.
-        lcm.publish(
-            "ARM_TRAJECTORY_LEFT",
-            &traj(53, &s.position, &[(0, 0.05)], 0.5, 0),
-        )
-        .unwrap();
-        ok = rec
-            .wait::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(2), |s| {
-                s.trajectory_id == 53 && s.state == ArmStatus::STATE_EXECUTING
-            })
-            .is_some();
-    }
+    // The status may lag the hold being lifted by a cycle or two.
+    let ok = send_until(
+        &p.url,
+        &rec,
+        &traj(53, &s.position, &[(0, 0.05)], 0.5, 0),
+        |s| s.state == ArmStatus::STATE_EXECUTING,
+    );
     assert!(ok, "accepted again");
     done.store(true, std::sync::atomic::Ordering::Relaxed);
     let _ = beater.join();
@@ -424,22 +438,13 @@ fn a_restarted_driver_is_not_commanded_inside_its_start_up_guard() {
         s.state == ArmStatus::STATE_IDLE && s.message.contains("resumed")
     })
     .expect("resumes");
-    let end = Instant::now() + LONG;
-    let mut ok = false;
-    while !ok && Instant::now() < end {
-        // Until the start-up window has passed the trajectory is refused; retry.
-        bus(&p.url)
-            .publish(
-                "ARM_TRAJECTORY_LEFT",
-                &traj(61, &back.position, &[(0, 0.1)], 0.5, 0),
-            )
-            .unwrap();
-        ok = rec
-            .wait::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(1), |s| {
-                s.trajectory_id == 61 && s.state == ArmStatus::STATE_IDLE && s.progress == 1.0
-            })
-            .is_some();
-    }
+    // Until the start-up window has passed the trajectory is refused; retry.
+    let ok = send_until(
+        &p.url,
+        &rec,
+        &traj(61, &back.position, &[(0, 0.1)], 0.5, 0),
+        |s| s.state == ArmStatus::STATE_IDLE && s.progress == 1.0,
+    );
     assert!(ok, "runs on the new driver");
     assert_eq!(
         back.position, start,
