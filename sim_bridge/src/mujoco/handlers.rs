@@ -10,12 +10,12 @@
 //!   (the caller would continue on a failed allocation), and the library's C
 //!   frames carry unwind tables (`.eh_frame`, as every x86-64 Debian build), so
 //!   unwinding through them is the `C-unwind` contract: the C frames are
-//!   skipped without cleanup. [`guarded`] catches exactly that payload and turns
+//!   skipped without cleanup. `guarded` (crate-internal) catches exactly that payload and turns
 //!   it into [`MjError::Engine`]; the `Data` of the failed call is then poisoned
 //!   by the caller, because MuJoCo's stack marker in it was not restored.
 //!
 //! MuJoCo 2.2's model compiler swaps the global hooks for its own while it
-//! compiles (not thread-safe), so loads take [`HOOKS`] exclusively and every
+//! compiles (not thread-safe), so loads take a global `RwLock` exclusively and every
 //! other guarded call takes it shared: a step on one thread can never fire the
 //! compiler's hook installed by a load on another.
 
