@@ -151,3 +151,88 @@ fn position_overshoot_between_samples_is_found() {
     let e = check(&m).unwrap_err();
     assert!(matches!(e, Error::PositionLimit { joint: 0, .. }), "{e}");
 }
+
+mod props {
+    use super::*;
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, TestRunner};
+
+    /// Smooth-ish random trajectories: a base pose, small steps, small
+    /// velocities, so that a good share passes and the share that fails
+    /// does so by a little.
+    fn trajectory() -> impl Strategy<Value = JointTrajectory> {
+        (
+            proptest::array::uniform7(-1.8..1.8f64),
+            proptest::collection::vec(
+                (
+                    proptest::array::uniform7(-0.4..0.4f64),
+                    proptest::array::uniform7(-0.5..0.5f64),
+                    0.4..2.0f64,
+                ),
+                1..4,
+            ),
+        )
+            .prop_map(|(base, steps)| {
+                let (mut times, mut pos, mut vel) = (vec![0.0], vec![base], vec![[0.0; DOF]]);
+                for (d, v, g) in steps {
+                    let last = *pos.last().unwrap();
+                    pos.push(std::array::from_fn(|j| last[j] + d[j]));
+                    vel.push(v);
+                    times.push(times.last().unwrap() + g);
+                }
+                msg(&times, &pos, &vel)
+            })
+    }
+
+    /// Whatever passes the checks stays inside the limits everywhere between
+    /// the samples (dense sampling, finite differences for acceleration).
+    #[test]
+    fn accepted_trajectories_keep_the_limits_between_samples() {
+        let lim = JointLimits::iiwa14();
+        let mut runner = TestRunner::new(Config {
+            cases: 300,
+            ..Config::default()
+        });
+        let accepted = std::cell::Cell::new(0usize);
+        let refused = std::cell::Cell::new(0usize);
+        runner
+            .run(&trajectory(), |m| {
+                let Ok(t) = check(&m) else {
+                    refused.set(refused.get() + 1);
+                    return Ok(());
+                };
+                accepted.set(accepted.get() + 1);
+                let (mut q, mut qd, mut prev_v) = ([0.0; DOF], [0.0; DOF], [0.0; DOF]);
+                let h = 1e-3;
+                for k in 0..=(t.duration_s() / h) as usize {
+                    t.sample(k as f64 * h, &mut q, &mut qd);
+                    for j in 0..DOF {
+                        prop_assert!(q[j] >= lim.lower[j] - 1e-6 && q[j] <= lim.upper[j] + 1e-6);
+                        prop_assert!(
+                            qd[j].abs() <= lim.velocity[j] * (1.0 + LIMIT_TOLERANCE) + 1e-6
+                        );
+                        if k > 0 {
+                            let a = (qd[j] - prev_v[j]) / h;
+                            prop_assert!(
+                                a.abs() <= lim.acceleration[j] * (1.0 + LIMIT_TOLERANCE) + 1e-3,
+                                "joint {} accel {} at {}",
+                                j,
+                                a,
+                                k as f64 * h
+                            );
+                        }
+                    }
+                    prev_v = qd;
+                }
+                Ok(())
+            })
+            .unwrap();
+        // The property says something only if both outcomes happen often.
+        assert!(
+            accepted.get() >= 30 && refused.get() >= 30,
+            "{} accepted, {} refused",
+            accepted.get(),
+            refused.get()
+        );
+    }
+}
