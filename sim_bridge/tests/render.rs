@@ -50,3 +50,49 @@ fn renders_the_fixture_headless_and_writes_png_frames() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The compressed and the stored PNG both decode, in MuJoCo's own PNG reader
+/// (lodepng, through a texture), to exactly the pixels written.
+#[test]
+fn png_files_decode_to_the_same_pixels_in_mujocos_png_reader() {
+    use tma_sim_bridge::render::png::{encode_rgb, encode_rgb_stored};
+    let (w, h) = (97u32, 61u32);
+    // Flat areas, stripes, a gradient and noise: long matches, short ones and literals.
+    let mut rgb = Vec::new();
+    let mut noise = 12345u32;
+    for y in 0..h {
+        for x in 0..w {
+            noise = noise.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            let px = match (x * 4 / w, y) {
+                (0, _) => [30, 30, 30],
+                (1, y) if y % 4 < 2 => [200, 10, 10],
+                (1, _) => [10, 200, 10],
+                (2, _) => [(x * 2) as u8, (y * 4) as u8, 128],
+                _ => [(noise >> 24) as u8, (noise >> 16) as u8, (noise >> 8) as u8],
+            };
+            rgb.extend_from_slice(&px);
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("tma_png_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    for (name, bytes) in [
+        ("fixed.png", encode_rgb(w, h, &rgb)),
+        ("stored.png", encode_rgb_stored(w, h, &rgb)),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, &bytes).expect("write");
+        let xml = format!(
+            r#"<mujoco><asset><texture name="t" type="2d" file="{}"/></asset><worldbody/></mujoco>"#,
+            path.display()
+        );
+        let m = Model::from_xml_str(&xml).expect("MuJoCo decodes the PNG");
+        assert_eq!(m.tex_rgb(), &rgb[..], "{name}");
+    }
+    let fixed = encode_rgb(w, h, &rgb).len();
+    let stored = encode_rgb_stored(w, h, &rgb).len();
+    assert!(
+        fixed < stored,
+        "compression helps: {fixed} vs {stored} bytes"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -332,6 +332,12 @@ impl Model {
         nu,
         sys::mjNBIAS as usize
     );
+    model_array!(
+        /// Texture pixels, RGB bytes of every texture back to back.
+        tex_rgb: u8,
+        ntexdata,
+        1
+    );
     model_array!(/// Actuator gear, 6 per actuator.
         actuator_gear: f64, nu, 6);
     model_array!(/// Whether each actuator's control is clamped.

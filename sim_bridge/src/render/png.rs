@@ -1,7 +1,11 @@
-//! A minimal PNG writer (8-bit RGB, no filtering, stored deflate blocks), so no image crate is needed.
+//! A minimal PNG writer (8-bit RGB, no filtering), so no image crate is needed.
 //!
-//! Stored (uncompressed) deflate keeps the encoder a few dozen lines; frames
-//! are about `3·w·h` bytes. Any PNG reader decodes them.
+//! [`encode_rgb`] compresses with deflate's fixed Huffman codes and a greedy
+//! LZ77 (one hash candidate per position, 32 KiB window): rendered frames,
+//! with their large flat areas, shrink many times over. [`encode_rgb_stored`]
+//! writes uncompressed (stored) blocks. Any PNG reader decodes both; the tests
+//! check them against the PNG decoder MuJoCo itself links (lodepng, through a
+//! texture load).
 
 use std::io::Write;
 
@@ -42,14 +46,19 @@ fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
     out.extend_from_slice(&crc.to_be_bytes());
 }
 
-/// Encodes `rgb` (`width·height·3` bytes, top row first) as a PNG file image.
-pub fn encode_rgb(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
+/// Scanlines with filter type 0 (none) in front of each row.
+fn scanlines(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
     let row = width as usize * 3;
     let mut raw = Vec::with_capacity((row + 1) * height as usize);
     for r in rgb.chunks(row).take(height as usize) {
-        raw.push(0); // filter: none
+        raw.push(0);
         raw.extend_from_slice(r);
     }
+    raw
+}
+
+/// zlib stream of stored deflate blocks.
+fn zlib_stored(raw: &[u8]) -> Vec<u8> {
     let mut z = vec![0x78, 0x01];
     let blocks: Vec<&[u8]> = raw.chunks(65535).collect();
     for (i, b) in blocks.iter().enumerate() {
@@ -59,14 +68,143 @@ pub fn encode_rgb(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
         z.extend_from_slice(&(!n).to_le_bytes());
         z.extend_from_slice(b);
     }
-    z.extend_from_slice(&adler32(&raw).to_be_bytes());
+    if blocks.is_empty() {
+        z.extend_from_slice(&[1, 0, 0, 0xFF, 0xFF]);
+    }
+    z.extend_from_slice(&adler32(raw).to_be_bytes());
+    z
+}
+
+/// Deflate's bit stream: least significant bit first.
+struct Bits {
+    out: Vec<u8>,
+    acc: u64,
+    n: u32,
+}
+
+impl Bits {
+    fn put(&mut self, value: u32, count: u32) {
+        self.acc |= u64::from(value) << self.n;
+        self.n += count;
+        while self.n >= 8 {
+            self.out.push(self.acc as u8);
+            self.acc >>= 8;
+            self.n -= 8;
+        }
+    }
+    /// A Huffman code, which deflate stores most significant bit first.
+    fn code(&mut self, code: u32, len: u32) {
+        self.put(code.reverse_bits() >> (32 - len), len);
+    }
+    fn finish(mut self) -> Vec<u8> {
+        if self.n > 0 {
+            self.out.push(self.acc as u8);
+        }
+        self.out
+    }
+}
+
+/// Fixed-Huffman literal/length symbol.
+fn lit(bits: &mut Bits, sym: u32) {
+    match sym {
+        0..=143 => bits.code(0x30 + sym, 8),
+        144..=255 => bits.code(0x190 + sym - 144, 9),
+        256..=279 => bits.code(sym - 256, 7),
+        _ => bits.code(0xC0 + sym - 280, 8),
+    }
+}
+
+const LEN_BASE: [u32; 29] = [
+    3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115, 131,
+    163, 195, 227, 258,
+];
+const LEN_EXTRA: [u32; 29] = [
+    0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0,
+];
+const DIST_BASE: [u32; 30] = [
+    1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129, 193, 257, 385, 513, 769, 1025, 1537,
+    2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577,
+];
+const DIST_EXTRA: [u32; 30] = [
+    0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13,
+    13,
+];
+
+fn put_match(bits: &mut Bits, len: usize, dist: usize) {
+    let (len, dist) = (len as u32, dist as u32);
+    let l = LEN_BASE.partition_point(|&b| b <= len) - 1;
+    lit(bits, 257 + l as u32);
+    bits.put(len - LEN_BASE[l], LEN_EXTRA[l]);
+    let d = DIST_BASE.partition_point(|&b| b <= dist) - 1;
+    bits.code(d as u32, 5);
+    bits.put(dist - DIST_BASE[d], DIST_EXTRA[d]);
+}
+
+/// zlib stream of one fixed-Huffman deflate block with greedy LZ77.
+fn zlib_fixed(raw: &[u8]) -> Vec<u8> {
+    const WINDOW: usize = 32768;
+    const HASH: usize = 1 << 15;
+    let mut head = vec![usize::MAX; HASH];
+    let hash = |i: usize| {
+        ((u32::from(raw[i]) << 10 ^ u32::from(raw[i + 1]) << 5 ^ u32::from(raw[i + 2])) as usize)
+            & (HASH - 1)
+    };
+    let mut bits = Bits {
+        out: vec![0x78, 0x01],
+        acc: 0,
+        n: 0,
+    };
+    bits.put(1, 1); // final block
+    bits.put(1, 2); // fixed Huffman codes
+    let mut i = 0;
+    while i < raw.len() {
+        let mut best = 0;
+        if i + 3 <= raw.len() {
+            let h = hash(i);
+            let cand = head[h];
+            head[h] = i;
+            if cand != usize::MAX && i - cand <= WINDOW {
+                let max = (raw.len() - i).min(258);
+                while best < max && raw[cand + best] == raw[i + best] {
+                    best += 1;
+                }
+            }
+            if best >= 3 {
+                put_match(&mut bits, best, i - cand);
+                for j in i + 1..(i + best).min(raw.len().saturating_sub(2)) {
+                    head[hash(j)] = j;
+                }
+                i += best;
+                continue;
+            }
+        }
+        lit(&mut bits, u32::from(raw[i]));
+        i += 1;
+    }
+    lit(&mut bits, 256);
+    let mut z = bits.finish();
+    z.extend_from_slice(&adler32(raw).to_be_bytes());
+    z
+}
+
+/// Encodes `rgb` (`width·height·3` bytes, top row first) as a compressed PNG file image.
+pub fn encode_rgb(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
+    png_file(width, height, &zlib_fixed(&scanlines(width, height, rgb)))
+}
+
+/// Encodes `rgb` as a PNG with uncompressed (stored) deflate blocks.
+pub fn encode_rgb_stored(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
+    png_file(width, height, &zlib_stored(&scanlines(width, height, rgb)))
+}
+
+fn png_file(width: u32, height: u32, z: &[u8]) -> Vec<u8> {
     let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
     let mut ihdr = Vec::with_capacity(13);
     ihdr.extend_from_slice(&width.to_be_bytes());
     ihdr.extend_from_slice(&height.to_be_bytes());
     ihdr.extend_from_slice(&[8, 2, 0, 0, 0]); // 8-bit, RGB, deflate, no filter, no interlace
     chunk(&mut out, b"IHDR", &ihdr);
-    chunk(&mut out, b"IDAT", &z);
+    chunk(&mut out, b"IDAT", z);
     chunk(&mut out, b"IEND", &[]);
     out
 }
@@ -132,7 +270,7 @@ mod tests {
     fn round_trips_an_image_larger_than_one_deflate_block() {
         let (w, h) = (200u32, 150u32);
         let rgb: Vec<u8> = (0..w * h * 3).map(|i| (i * 7 % 251) as u8).collect();
-        let png = encode_rgb(w, h, &rgb);
+        let png = encode_rgb_stored(w, h, &rgb);
         assert_eq!(decode(&png), (w, h, rgb));
     }
 
