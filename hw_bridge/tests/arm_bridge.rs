@@ -143,20 +143,7 @@ fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
     assert!(at_rest.is_some(), "the arm got there");
 
     let cmds = rec.all::<LcmtIiwaCommand>("IIWA_COMMAND");
-    let step = JointLimits::iiwa14().velocity.map(|v| v * 0.0075);
-    for w in cmds.windows(2) {
-        for j in 0..14 {
-            let d = (w[1].joint_position[j] - w[0].joint_position[j]).abs();
-            assert!(
-                d <= step[j % 7] + 1e-12,
-                "joint {j} jumped {d} rad between commands"
-            );
-        }
-        assert!(
-            w[1].utime > w[0].utime,
-            "one command per status, in driver time"
-        );
-    }
+    common::assert_no_jumps(&cmds);
     // t = 0 is the last command still at the start; later ones follow the curve.
     let moving = cmds
         .iter()
@@ -341,13 +328,7 @@ fn a_silent_driver_makes_the_bridge_hold_and_say_so() {
         "the trajectory was stopped, not finished"
     );
     // Commands after the gap continue from the held setpoint: no jump.
-    let cmds = rec.all::<LcmtIiwaCommand>("IIWA_COMMAND");
-    let step = JointLimits::iiwa14().velocity.map(|v| v * 0.0075);
-    for w in cmds.windows(2) {
-        for j in 0..14 {
-            assert!((w[1].joint_position[j] - w[0].joint_position[j]).abs() <= step[j % 7] + 1e-12);
-        }
-    }
+    common::assert_no_jumps(&rec.all::<LcmtIiwaCommand>("IIWA_COMMAND"));
     std::thread::sleep(Duration::from_millis(200));
     assert!(p.running("driver"), "{}", p.stderr("driver"));
 }

@@ -9,29 +9,12 @@ use std::time::{Duration, Instant};
 use tma_lcmtypes::tma::{GripperCommand, GripperStatus};
 
 const BRIDGE: &str = env!("CARGO_BIN_EXE_tma-hw-bridge");
-const GRIPPER: &str = env!("CARGO_BIN_EXE_tma-robotiq-emu");
 const LONG: Duration = Duration::from_secs(30);
 
 fn gripper(p: &mut Procs, args: &[&str]) -> String {
-    let mut a = vec!["--bind", "127.0.0.1:0", "--activation-s", "0.2"];
+    let mut a = vec!["--activation-s", "0.2"];
     a.extend_from_slice(args);
-    p.spawn("gripper", GRIPPER, &a, false);
-    let end = Instant::now() + LONG;
-    loop {
-        if let Some(addr) = p
-            .stdout("gripper")
-            .lines()
-            .find_map(|l| l.strip_prefix("listening on ").map(str::to_string))
-        {
-            return addr;
-        }
-        assert!(
-            Instant::now() < end,
-            "emulator did not start: {}",
-            p.stderr("gripper")
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    common::spawn_gripper_emu(p, "gripper", &a)
 }
 
 fn command(id: i64, action: i8) -> GripperCommand {

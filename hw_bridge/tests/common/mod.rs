@@ -13,6 +13,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 use tma_bus::Lcm;
+use tma_lcmtypes::drake::LcmtIiwaCommand;
 use tma_lcmtypes::Message;
 
 /// A udpm URL no other test uses: a random group in 239.255.0.0/16 and port.
@@ -243,4 +244,52 @@ impl Drop for Recorder {
 /// A publisher for the test itself.
 pub fn bus(url: &str) -> Lcm {
     Lcm::new(url).expect("open LCM")
+}
+
+/// Asserts that no two consecutive commands move a joint more than the
+/// bridge's default per-cycle bound (velocity limit × 7.5 ms), and that
+/// their driver times increase.
+pub fn assert_no_jumps(cmds: &[LcmtIiwaCommand]) {
+    let step = tma_hw_bridge::limits::JointLimits::iiwa14()
+        .velocity
+        .map(|v| v * 0.0075);
+    for w in cmds.windows(2) {
+        for (j, (a, b)) in w[0]
+            .joint_position
+            .iter()
+            .zip(&w[1].joint_position)
+            .enumerate()
+        {
+            let d = (b - a).abs();
+            assert!(
+                d <= step[j % 7] + 1e-12,
+                "joint {j} jumped {d} rad between commands"
+            );
+        }
+        assert!(
+            w[1].utime > w[0].utime,
+            "one command per status, in driver time"
+        );
+    }
+}
+
+/// Starts `tma-robotiq-emu --bind 127.0.0.1:0 args…` as `label` and returns
+/// the address it printed.
+pub fn spawn_gripper_emu(p: &mut Procs, label: &str, args: &[&str]) -> String {
+    let mut a = vec!["--bind", "127.0.0.1:0"];
+    a.extend_from_slice(args);
+    p.spawn(label, env!("CARGO_BIN_EXE_tma-robotiq-emu"), &a, false);
+    let end = Instant::now() + Duration::from_secs(30);
+    loop {
+        let out = p.stdout(label);
+        if let Some(addr) = out.lines().find_map(|l| l.strip_prefix("listening on ")) {
+            return addr.to_string();
+        }
+        assert!(
+            Instant::now() < end,
+            "{label} did not start: {}",
+            p.stderr(label)
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
