@@ -47,5 +47,6 @@ pub use planner::{
     baseline, bilp, plan, rbilp, Algorithm, Baseline, Objective, Options, Plan, Timings,
 };
 pub use problem::{Arc, ArmInput, CostTable, Metric, Node, PieceId, Problem, Reach};
+pub use routing::Subtours;
 pub use sequence::{ArmPlan, Move, Round, RoundTask, Sequence};
 pub use space::{BalanceRule, Space};

@@ -18,6 +18,8 @@ pub struct SolverOptions {
     pub presolve: bool,
     /// Print HiGHS's log to the console (diagnosis only).
     pub log: bool,
+    /// Subtour elimination of the routing MILP.
+    pub subtours: crate::routing::Subtours,
 }
 
 impl Default for SolverOptions {
@@ -27,6 +29,7 @@ impl Default for SolverOptions {
             threads: 1,
             presolve: true,
             log: false,
+            subtours: crate::routing::Subtours::Mtz,
         }
     }
 }

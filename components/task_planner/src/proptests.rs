@@ -79,6 +79,12 @@ fn milp_matches_enumeration(objective: Objective, cases: &[(usize, usize, u64)])
         objective,
         ..Options::default()
     };
+    milp_matches_enumeration_with(options, cases);
+}
+
+/// The same with any options.
+fn milp_matches_enumeration_with(options: Options, cases: &[(usize, usize, u64)]) {
+    let objective = options.objective;
     for &(arms, n, seed0) in cases {
         let mut rng = ChaCha8Rng::seed_from_u64(seed0);
         for case in 0..n {
@@ -111,6 +117,13 @@ fn milp_matches_enumeration(objective: Objective, cases: &[(usize, usize, u64)])
 #[test]
 fn rbilp_total_equals_bseq_on_random_tasks() {
     milp_matches_enumeration(Objective::Total, &[(2, 150, 1), (3, 100, 2), (4, 30, 3)]);
+}
+
+#[test]
+fn lazy_subtour_cuts_equal_bseq_on_random_tasks() {
+    let mut o = Options::default();
+    o.solver.subtours = crate::Subtours::Lazy;
+    milp_matches_enumeration_with(o, &[(2, 60, 4), (3, 40, 5)]);
 }
 
 #[test]
@@ -193,12 +206,13 @@ fn collision() -> CollisionVerdict {
 /// CR-BILP against the best sequence the oracle accepts, for a predicate oracle.
 fn crbilp_matches(
     objective: Objective,
+    lazy: bool,
     pb: &Problem,
     forbidden: impl Fn(&Sequence) -> bool,
     ctx: &str,
 ) {
     let all = ranked(pb, objective);
-    let options = Options {
+    let mut options = Options {
         objective,
         limits: CrLimits {
             max_iterations: 10_000,
@@ -206,6 +220,9 @@ fn crbilp_matches(
         },
         ..Options::default()
     };
+    if lazy {
+        options.solver.subtours = crate::Subtours::Lazy;
+    }
     let mut checked = HashSet::new();
     let mut oracle = |s: &Sequence| {
         assert!(
@@ -274,7 +291,13 @@ fn crbilp_returns_best_sequence_without_same_round_pair() {
         } else {
             Objective::Total
         };
-        crbilp_matches(objective, &pb, same_round, &format!("pair case {case}"));
+        crbilp_matches(
+            objective,
+            case % 4 == 1,
+            &pb,
+            same_round,
+            &format!("pair case {case}"),
+        );
     }
 }
 
@@ -296,6 +319,7 @@ fn crbilp_returns_best_sequence_outside_a_random_forbidden_set() {
             .collect();
         crbilp_matches(
             Objective::Total,
+            case % 2 == 1,
             &pb,
             |s| forbidden.contains(&s.orders),
             &format!("set case {case}"),
@@ -371,6 +395,9 @@ fn solve_time_profile() {
         o.objective = Objective::Makespan;
     }
     o.solver.presolve = std::env::var("TP_PRESOLVE_OFF").is_err();
+    if std::env::var("TP_LAZY").is_ok() {
+        o.solver.subtours = crate::Subtours::Lazy;
+    }
     let reps = if n > 12 { 2 } else { 7 };
     let cell = crate::synthetic::SyntheticCell::with_arms(arms);
     let mut mins: Vec<f64> = (0..16)

@@ -17,6 +17,18 @@ use crate::milp::{is_set, Milp, SolverOptions};
 use crate::problem::{Arc, Metric, Problem};
 use crate::space::Space;
 use highs::{Col, RowProblem};
+use serde::Serialize;
+
+/// How the routing MILP eliminates subtours.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Subtours {
+    /// Lifted MTZ order variables: one solve.
+    #[default]
+    Mtz,
+    /// Cycle cuts added after each solve that has a cycle, until none.
+    Lazy,
+}
 
 /// The built model and the columns needed to read a solution and to cut it.
 pub(crate) struct RoutingModel {
@@ -29,6 +41,8 @@ pub(crate) struct RoutingModel {
     end: Vec<Vec<Option<Col>>>,
     /// `idle[k]`: x_k(H, H).
     idle: Vec<Col>,
+    /// Subtours are cut lazily (no MTZ rows).
+    lazy: bool,
 }
 
 impl RoutingModel {
@@ -63,7 +77,12 @@ impl RoutingModel {
         }
         // Longest possible route, for MTZ.
         let longest = space.longest_route().max(2) as f64;
-        let u: Vec<Col> = (0..p).map(|_| pb.add_column(0.0, 1.0..=longest)).collect();
+        let mtz = options.subtours == Subtours::Mtz;
+        let u: Vec<Col> = if mtz {
+            (0..p).map(|_| pb.add_column(0.0, 1.0..=longest)).collect()
+        } else {
+            Vec::new()
+        };
 
         for i in 0..p {
             let assign: Vec<(Col, f64)> =
@@ -101,7 +120,7 @@ impl RoutingModel {
         }
         // Lifted MTZ on the aggregated arcs.
         let l = longest;
-        for i in 0..p {
+        for i in (0..p).filter(|_| mtz) {
             let firsts: Vec<Col> = (0..kk).filter_map(|k| start[k][i]).collect();
             let mut upper = vec![(u[i], 1.0)];
             upper.extend(firsts.iter().map(|&c| (c, l - 1.0)));
@@ -124,32 +143,66 @@ impl RoutingModel {
             link,
             end,
             idle,
+            lazy: !mtz,
         })
     }
 
-    /// Solves; `Ok(None)` when no sequence is left (infeasible), else per-arm orders.
+    /// Solves; `Ok(None)` when no sequence is left (infeasible), else per-arm
+    /// orders. With lazy subtours, re-solves after cutting every cycle found
+    /// (Σ_k Σ_{i≠j ∈ S} x_k(D_i,P_j) ≤ |S| − 1) until the routes are paths.
     pub fn solve(&mut self) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
-        let Some(x) = self.milp.solve()? else {
-            return Ok(None);
-        };
+        loop {
+            let Some(x) = self.milp.solve()? else {
+                return Ok(None);
+            };
+            let (orders, cycles) = self.read(&x)?;
+            if cycles.is_empty() {
+                return Ok(Some(orders));
+            }
+            if !self.lazy {
+                return Err(PlanError::Solver {
+                    status: "subtour despite MTZ".into(),
+                });
+            }
+            for cycle in cycles {
+                let mut terms = Vec::new();
+                for links in &self.link {
+                    for &i in &cycle {
+                        terms.extend(cycle.iter().filter_map(|&j| links[i][j]).map(|c| (c, 1.0)));
+                    }
+                }
+                self.milp
+                    .add_row(f64::NEG_INFINITY, cycle.len() as f64 - 1.0, &terms)?;
+            }
+        }
+    }
+
+    /// The routes from home of a solution, and the cycles not through home.
+    #[allow(clippy::type_complexity)]
+    fn read(&self, x: &[f64]) -> Result<(Vec<Vec<usize>>, Vec<Vec<usize>>), PlanError> {
         let kk = self.idle.len();
         let p = self.start.first().map_or(0, Vec::len);
+        let next =
+            |k: usize, i: usize| (0..p).find(|&j| self.link[k][i][j].is_some_and(|c| is_set(x, c)));
         let mut orders = Vec::with_capacity(kk);
+        let mut cycles = Vec::new();
+        let mut seen = vec![false; p];
         for k in 0..kk {
             let mut order = Vec::new();
-            if !is_set(&x, self.idle[k]) {
-                let mut cur = (0..p).find(|&i| self.start[k][i].is_some_and(|c| is_set(&x, c)));
+            if !is_set(x, self.idle[k]) {
+                let mut cur = (0..p).find(|&i| self.start[k][i].is_some_and(|c| is_set(x, c)));
                 while let Some(i) = cur {
-                    if order.len() > p {
+                    if order.len() > p || seen[i] {
                         return Err(PlanError::Solver {
                             status: format!("arm {k}: route does not return home"),
                         });
                     }
+                    seen[i] = true;
                     order.push(i);
-                    cur = (0..p).find(|&j| self.link[k][i][j].is_some_and(|c| is_set(&x, c)));
+                    cur = next(k, i);
                 }
                 let last = order.last().copied();
-                if !last.is_some_and(|i| self.end[k][i].is_some_and(|c| is_set(&x, c))) {
+                if !last.is_some_and(|i| self.end[k][i].is_some_and(|c| is_set(x, c))) {
                     return Err(PlanError::Solver {
                         status: format!("arm {k}: route does not end at home"),
                     });
@@ -157,7 +210,23 @@ impl RoutingModel {
             }
             orders.push(order);
         }
-        Ok(Some(orders))
+        // Pieces not on a route from home sit on cycles of links.
+        for k in 0..kk {
+            for i0 in 0..p {
+                if seen[i0] || next(k, i0).is_none() {
+                    continue;
+                }
+                let mut cycle = Vec::new();
+                let mut cur = Some(i0);
+                while let Some(i) = cur.filter(|&i| !seen[i]) {
+                    seen[i] = true;
+                    cycle.push(i);
+                    cur = next(k, i);
+                }
+                cycles.push(cycle);
+            }
+        }
+        Ok((orders, cycles))
     }
 
     /// Adds the no-good cut that removes exactly `orders`: Σ over its chosen
