@@ -482,6 +482,19 @@ mod tests {
     }
 
     #[test]
+    fn urdf_without_a_velocity_limit_names_file_and_field() {
+        let text = urdf_text().replacen(" velocity=\"1.4835298641951802\"", "", 1);
+        let err = ArmModel::parse(&text, Path::new("nov.urdf"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            err.contains("nov.urdf") && err.contains("velocity"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn wrong_axis_is_reported() {
         let text = urdf_text().replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 1 0\"/>", 1);
         let err = ArmModel::parse(&text, Path::new("x.urdf"))

@@ -215,7 +215,7 @@ impl ArmModel {
 
     /// The solution nearest `seed` (Euclidean in joint space): candidates at the
     /// seed's own arm angle (its elbow projected on this pose's elbow circle) and on
-    /// a 36-step grid over ψ, all branches, then a golden-section refinement of ψ on
+    /// a 24-step grid over ψ, all branches, then a golden-section refinement of ψ on
     /// the best branch. When the coarse grid finds nothing within limits, a
     /// 1440-step grid (0.25°) is tried before reporting [`IkFailure::JointLimits`].
     pub fn ik_nearest(&self, tcp: &Frame, seed: &JointVector) -> Result<IkSolution, IkFailure> {
@@ -248,8 +248,8 @@ impl ArmModel {
             seed_elbow.dot(&prep.n1).atan2(seed_elbow.dot(&prep.n0)),
             &mut best,
         );
-        let mut step = TAU / 36.0;
-        for steps in [36usize, 1440] {
+        let mut step = TAU / 24.0;
+        for steps in [24usize, 1440] {
             step = TAU / steps as f64;
             for i in 0..steps {
                 consider(-PI + step * i as f64, &mut best);
@@ -269,7 +269,7 @@ impl ArmModel {
         let mut x2 = lo + g * (hi - lo);
         let mut f1 = score(x1);
         let mut f2 = score(x2);
-        for _ in 0..40 {
+        for _ in 0..32 {
             if f1 < f2 {
                 hi = x2;
                 x2 = x1;
