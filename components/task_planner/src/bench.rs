@@ -5,6 +5,7 @@
 
 use crate::planner::{bilp, rbilp, Objective, Options};
 use crate::problem::Problem;
+use crate::routing::Subtours;
 use crate::synthetic::SyntheticCell;
 use tma_bench::Bench;
 
@@ -25,11 +26,28 @@ fn solver_bench(
     objective: Objective,
     distance: bool,
 ) -> Bench {
-    let problems = instances(arms, pieces);
     let options = Options {
         objective,
         ..Options::default()
     };
+    bench_with(name, what, arms, pieces, options, distance)
+}
+
+fn lazy(name: &'static str, what: &'static str, arms: usize, pieces: usize) -> Bench {
+    let mut options = Options::default();
+    options.solver.subtours = Subtours::Lazy;
+    bench_with(name, what, arms, pieces, options, false)
+}
+
+fn bench_with(
+    name: &'static str,
+    what: &'static str,
+    arms: usize,
+    pieces: usize,
+    options: Options,
+    distance: bool,
+) -> Bench {
+    let problems = instances(arms, pieces);
     let mut next = 0usize;
     Bench::new(name, what, move || {
         let pb = &problems[next % problems.len()];
@@ -84,6 +102,24 @@ pub fn benches() -> Vec<Bench> {
             12,
             Total,
             false,
+        ),
+        lazy(
+            "rbilp_10_lazy",
+            "R-BILP with lazy subtour cuts, 10 pieces, 2 arms",
+            2,
+            10,
+        ),
+        lazy(
+            "rbilp_15_lazy",
+            "R-BILP with lazy subtour cuts, 15 pieces, 2 arms",
+            2,
+            15,
+        ),
+        lazy(
+            "rbilp_20_lazy",
+            "R-BILP with lazy subtour cuts, 20 pieces, 2 arms",
+            2,
+            20,
         ),
         solver_bench(
             "makespan_4",
