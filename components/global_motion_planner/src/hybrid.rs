@@ -1,0 +1,240 @@
+//! Simultaneous hybrid strategy (paper §3.4.2): rounds together; when a round
+//! would collide, both arms move together to the **safe point**, then the arm
+//! nearer its target finishes its round while the other waits, then the other.
+//!
+//! The safe point is a time `s` of the round's planned trajectories (both are
+//! cut at the same `s`, so they stay time-aligned) with:
+//! 1. both moving together on `[0, s]` collision-free: `s` before the first
+//!    collision `t_c` (the candidates are `0, h, 2h, … < t_c`);
+//! 2. the first arm's rest of the round clear of the second arm standing at
+//!    its pose at `s` — one pair check per candidate;
+//! 3. the second arm's rest of the round clear of the first arm standing at
+//!    its round end — independent of `s` up to a threshold: one check of the
+//!    second arm's trajectory *reversed* against the first arm's end pose
+//!    gives the last contact time `τ`, and (3) holds exactly for `s > τ`.
+//!
+//! The search ([`crate::safe_point`]) walks the candidates from the end
+//! (latest) back to the start. "Nearer its target" is the arm with less of
+//! its round left at `t_c`; if no candidate is safe in that order the other
+//! order is tried. Stopping at `s` and starting again re-times both
+//! trajectories ([`crate::retime`]); the final plan is verified as a whole.
+
+use crate::error::Result;
+use crate::plan::{ArmTimeline, ExecutionPlan, Resolution, Strategy};
+use crate::planner::ArmPlanner;
+use crate::retime::{reversed, start_from, stop_together, suffix};
+use crate::rounds::{RoundMotion, RoundPlan};
+use crate::safe_point::{search, SafePointSearch};
+use crate::simultaneous::run_rounds;
+use crate::verify::{check_pair, PredictedCollision};
+use tma_cell::trajectory::JointTrajectory;
+use tma_cell::trajectory_pair::ArmMotion;
+use tma_cell::Cell;
+
+/// Options of the safe-point search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SafePointOptions {
+    /// Which search.
+    pub search: SafePointSearch,
+    /// Spacing of the candidate times, s.
+    pub resolution_s: f64,
+}
+
+impl Default for SafePointOptions {
+    fn default() -> Self {
+        Self {
+            search: SafePointSearch::Binary,
+            resolution_s: 0.1,
+        }
+    }
+}
+
+/// A safe point found for one round.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SafePoint {
+    /// Which arm of the pair (0 or 1) finishes first.
+    pub first: usize,
+    /// Time into the round's trajectories, s.
+    pub at_s: f64,
+    /// Predicate evaluations (geometric checks, not counting the one reversed check).
+    pub evaluations: usize,
+}
+
+const ALWAYS: [(f64, f64); 1] = [(0.0, f64::INFINITY)];
+
+/// The safe-point predicate of one arm order (conditions 2 and 3 of the
+/// module docs; condition 1 is the candidate range), with its
+/// `s`-independent part precomputed.
+pub struct SafePointPredicate<'a> {
+    cell: &'a Cell,
+    first: &'a RoundMotion,
+    second: &'a RoundMotion,
+    /// Condition 3 holds for `s > last_contact`.
+    last_contact: f64,
+}
+
+impl<'a> SafePointPredicate<'a> {
+    /// The predicate for `first` finishing first, then `second`.
+    pub fn new(cell: &'a Cell, first: &'a RoundMotion, second: &'a RoundMotion) -> Self {
+        let end = first.trajectory.end_time();
+        let parked = JointTrajectory::hold(first.trajectory.end(), 0.0);
+        let parked_carry: &[(f64, f64)] = if first.is_carrying(end) { &ALWAYS } else { &[] };
+        let rev = reversed(&second.trajectory);
+        let t2 = second.trajectory.end_time();
+        let rev_carry: Vec<(f64, f64)> = second
+            .carrying
+            .iter()
+            .map(|(a, b)| (t2 - b, t2 - a))
+            .collect();
+        let piece = cell.carried_piece();
+        let a = ArmMotion {
+            arm: &cell.arms[first.arm],
+            trajectory: &parked,
+            carrying: parked_carry,
+            piece,
+        };
+        let b = ArmMotion {
+            arm: &cell.arms[second.arm],
+            trajectory: &rev,
+            carrying: &rev_carry,
+            piece,
+        };
+        let last_contact = check_pair(cell, &a, &b)
+            .collision
+            .map_or(f64::NEG_INFINITY, |c| t2 - c.time);
+        Self {
+            cell,
+            first,
+            second,
+            last_contact,
+        }
+    }
+
+    /// Whether stopping both at `s` lets them finish one after the other.
+    pub fn safe(&self, s: f64) -> bool {
+        if s <= self.last_contact {
+            return false;
+        }
+        let rest = suffix(&self.first.trajectory, s);
+        let rest_carry: Vec<(f64, f64)> = self
+            .first
+            .carrying
+            .iter()
+            .map(|(a, b)| (a - s, b - s))
+            .collect();
+        let parked = JointTrajectory::hold(self.second.trajectory.position(s), 0.0);
+        let parked_carry: &[(f64, f64)] = if self.second.is_carrying(s) {
+            &ALWAYS
+        } else {
+            &[]
+        };
+        let piece = self.cell.carried_piece();
+        let a = ArmMotion {
+            arm: &self.cell.arms[self.first.arm],
+            trajectory: &rest,
+            carrying: &rest_carry,
+            piece,
+        };
+        let b = ArmMotion {
+            arm: &self.cell.arms[self.second.arm],
+            trajectory: &parked,
+            carrying: parked_carry,
+            piece,
+        };
+        check_pair(self.cell, &a, &b).is_clear()
+    }
+}
+
+/// The arm (0 or 1) with less of its round left at `t`: "nearer its target".
+pub fn nearer_first(pair: &[RoundMotion; 2], t: f64) -> usize {
+    let left = |k: usize| pair[k].duration() - t;
+    if left(0) <= left(1) {
+        0
+    } else {
+        1
+    }
+}
+
+/// Candidate spacing and count for a collision at `collision_s`: `0, h, …, (n−1)·h < t_c`.
+pub fn candidates(collision_s: f64, opts: &SafePointOptions) -> (f64, usize) {
+    let h = opts.resolution_s.max(1e-3);
+    (h, ((collision_s / h).ceil() as usize).max(1))
+}
+
+/// The safe point of a round whose first collision is at `collision_s`
+/// (see the module docs); `None` when no candidate is safe in either order.
+pub fn find_safe_point(
+    cell: &Cell,
+    pair: &[RoundMotion; 2],
+    collision_s: f64,
+    opts: &SafePointOptions,
+) -> Option<SafePoint> {
+    let (h, n) = candidates(collision_s, opts);
+    let preferred = nearer_first(pair, collision_s);
+    let mut evaluations = 0;
+    for first in [preferred, 1 - preferred] {
+        let p = SafePointPredicate::new(cell, &pair[first], &pair[1 - first]);
+        let found = search(opts.search, n, |i| p.safe(i as f64 * h));
+        match found {
+            Some(f) => {
+                return Some(SafePoint {
+                    first,
+                    at_s: f.index as f64 * h,
+                    evaluations: evaluations + f.evaluations,
+                });
+            }
+            None => evaluations += n,
+        }
+    }
+    None
+}
+
+/// Appends one round to the timelines at the safe point `sp`.
+fn push_at_safe_point(
+    cell: &Cell,
+    arms: &mut [ArmTimeline; 2],
+    r: usize,
+    pair: &[RoundMotion; 2],
+    sp: &SafePoint,
+) {
+    let s = sp.at_s;
+    let views: Vec<_> = pair
+        .iter()
+        .map(|m| (&cell.arms[m.arm], &m.trajectory))
+        .collect();
+    let (together, warp) = stop_together(cell, &views, s);
+    for (k, t) in together.into_iter().enumerate() {
+        arms[k].push_part(&pair[k], r, (-1.0, s), t, &warp);
+    }
+    let (f, g) = (sp.first, 1 - sp.first);
+    for (k, other) in [(f, g), (g, f)] {
+        let m = &pair[k];
+        let (t, w) = start_from(cell, &cell.arms[m.arm], &m.trajectory, s);
+        arms[k].push_part(m, r, (s, m.duration()), t, &w);
+        let end = arms[k].end_s();
+        arms[other].wait_until(end, "the other arm finishes its round alone");
+    }
+}
+
+/// The hybrid plan of `rounds`. A round with no safe point in either order
+/// (the waiting arm blocks the other at every candidate, `s = 0` included)
+/// runs one arm after the other, the waiting one parked if it blocks
+/// ([`crate::solo`]).
+pub fn hybrid(
+    cell: &Cell,
+    planner: &dyn ArmPlanner,
+    rounds: &RoundPlan,
+    opts: &SafePointOptions,
+) -> Result<ExecutionPlan> {
+    let mut resolve =
+        |arms: &mut [ArmTimeline; 2], r: usize, pair: &[RoundMotion; 2], c: &PredictedCollision| {
+            let sp = find_safe_point(cell, pair, c.time_s, opts)?;
+            push_at_safe_point(cell, arms, r, pair, &sp);
+            Some(Resolution::SafePoint {
+                at_s: sp.at_s,
+                first: arms[sp.first].arm.clone(),
+                evaluations: sp.evaluations,
+            })
+        };
+    run_rounds(cell, planner, rounds, Strategy::Hybrid, &mut resolve)
+}

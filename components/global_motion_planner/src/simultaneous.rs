@@ -1,0 +1,76 @@
+//! The round loop the simultaneous strategies share (hybrid and
+//! coordinated): rounds one after the other, both arms starting a round
+//! together; a round that is clear runs as planned; a colliding one goes to
+//! the strategy's resolver, and if the resolver has no answer the round runs
+//! one arm after the other ([`crate::solo::round_alone`]). At the end both
+//! arms go home and the plan is verified as a whole.
+
+use crate::error::Result;
+use crate::hybrid::nearer_first;
+use crate::plan::{ArmTimeline, ExecutionPlan, Resolution, Strategy};
+use crate::planner::ArmPlanner;
+use crate::rounds::{RoundMotion, RoundPlan};
+use crate::solo::{return_home, round_alone};
+use crate::verify::{check_round, PredictedCollision};
+use tma_cell::Cell;
+
+/// Resolves one colliding round: appends it to the timelines (both start at
+/// the round start) and says how, or `None` (appending nothing) when it cannot.
+pub type Resolver<'r> = dyn FnMut(
+        &mut [ArmTimeline; 2],
+        usize,
+        &[RoundMotion; 2],
+        &PredictedCollision,
+    ) -> Option<Resolution>
+    + 'r;
+
+/// Runs the round loop with `resolve` (see the module docs).
+pub fn run_rounds(
+    cell: &Cell,
+    planner: &dyn ArmPlanner,
+    rounds: &RoundPlan,
+    strategy: Strategy,
+    resolve: &mut Resolver,
+) -> Result<ExecutionPlan> {
+    let mut arms = rounds.arms.map(|i| ArmTimeline::new(&cell.arms[i]));
+    let mut predicted = Vec::new();
+    let mut resolutions = Vec::new();
+    for (r, planned) in rounds.rounds.iter().enumerate() {
+        let start = arms[0].end_s().max(arms[1].end_s());
+        for a in &mut arms {
+            a.wait_until(start, "round start");
+        }
+        // An arm a fallback parked starts its round from there.
+        let pair = &[
+            planned[0].from_here(cell, planner, arms[0].position())?,
+            planned[1].from_here(cell, planner, arms[1].position())?,
+        ];
+        let (_, hit) = check_round(cell, r, pair);
+        let Some(c) = hit else {
+            arms[0].push_round(&pair[0]);
+            arms[1].push_round(&pair[1]);
+            predicted.push(None);
+            resolutions.push(None);
+            continue;
+        };
+        let how = match resolve(&mut arms, r, pair, &c) {
+            Some(how) => how,
+            None => {
+                let (first, parked) =
+                    round_alone(cell, planner, &mut arms, pair, nearer_first(pair, c.time_s))?;
+                Resolution::Alone {
+                    first: arms[first].arm.clone(),
+                    parked,
+                }
+            }
+        };
+        resolutions.push(Some(how));
+        predicted.push(Some(c));
+    }
+    return_home(cell, planner, &mut arms)?;
+    let end = arms[0].end_s().max(arms[1].end_s());
+    for a in &mut arms {
+        a.wait_until(end, "done");
+    }
+    ExecutionPlan::verified(cell, strategy, arms, predicted, resolutions)
+}

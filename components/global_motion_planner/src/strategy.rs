@@ -1,0 +1,75 @@
+//! The strategy entry point: a sequence in, a verified [`ExecutionPlan`] out.
+//!
+//! [`plan_sequence`] asks the planner for every round ([`plan_rounds`]), then
+//! runs the chosen strategy; [`execute`] does the second step on rounds
+//! already planned (CR-BILP's verification has planned them).
+
+use crate::coordinated::{coordinated, CoordinationOptions};
+use crate::error::Result;
+use crate::hybrid::{hybrid, SafePointOptions};
+use crate::parallel::{parallel, ParallelOptions};
+use crate::plan::{ExecutionPlan, Strategy};
+use crate::planner::ArmPlanner;
+use crate::rounds::{plan_rounds, RoundPlan};
+use crate::sequential::sequential;
+use crate::task::TaskSequence;
+use std::time::Instant;
+use tma_cell::Cell;
+
+/// Options of every strategy.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct StrategyOptions {
+    /// Hybrid: the safe-point search.
+    pub safe_point: SafePointOptions,
+    /// Coordinated: the delay grids.
+    pub coordination: CoordinationOptions,
+    /// Parallel: the aside pose.
+    pub parallel: ParallelOptions,
+}
+
+/// Runs `strategy` on planned rounds.
+pub fn execute(
+    cell: &Cell,
+    planner: &dyn ArmPlanner,
+    rounds: &RoundPlan,
+    strategy: Strategy,
+    opts: &StrategyOptions,
+) -> Result<ExecutionPlan> {
+    match strategy {
+        Strategy::Sequential => sequential(cell, planner, rounds),
+        Strategy::Hybrid => hybrid(cell, planner, rounds, &opts.safe_point),
+        Strategy::Parallel => parallel(cell, planner, rounds, &opts.parallel),
+        Strategy::Coordinated => coordinated(cell, planner, rounds, &opts.coordination),
+    }
+}
+
+/// A plan and what it took.
+#[derive(Clone, Debug)]
+pub struct Planned {
+    /// The plan.
+    pub plan: ExecutionPlan,
+    /// Asking the planner for the rounds, ms.
+    pub rounds_ms: f64,
+    /// The strategy including its final verification, ms.
+    pub strategy_ms: f64,
+}
+
+/// Plans the rounds of `seq` and runs `strategy`.
+pub fn plan_sequence(
+    cell: &Cell,
+    planner: &dyn ArmPlanner,
+    seq: &TaskSequence,
+    strategy: Strategy,
+    opts: &StrategyOptions,
+) -> Result<Planned> {
+    let t = Instant::now();
+    let rounds = plan_rounds(cell, seq, planner)?;
+    let rounds_ms = t.elapsed().as_secs_f64() * 1e3;
+    let t = Instant::now();
+    let plan = execute(cell, planner, &rounds, strategy, opts)?;
+    Ok(Planned {
+        plan,
+        rounds_ms,
+        strategy_ms: t.elapsed().as_secs_f64() * 1e3,
+    })
+}

@@ -1,0 +1,172 @@
+//! [`PlanSummary`]: the JSON-serialisable summary of a plan that
+//! `tma plan --strategy …` prints next to the task planner's sequence.
+//!
+//! ```json
+//! { "strategy": "hybrid", "safe_point": "binary",
+//!   "predicted_collisions": [{ "round": 0, "arms": ["left", "right"], "time_s": 4.3,
+//!       "min_distance_m": -0.14, "links": ["link4", "link6"],
+//!       "resolved": { "how": "safe_point", "at_s": 4.2, "first": "right", "evaluations": 7 } }],
+//!   "execution": { "makespan_s": 81.2, "closest_m": 0.021, "guarantee_m": 0.02,
+//!       "arms": [{ "arm": "left", "busy_s": 70.1, "wait_s": 11.1,
+//!                  "segments": [{ "start_s": 0.0, "end_s": 11.9, "motion": { "kind": "to_pick", "piece": 1 } }, …],
+//!                  "gripper": [{ "time_s": 11.9, "action": "close", "piece": 1 }, …] }, …] },
+//!   "timings": { "gmp_ms": 3.1, "rounds_ms": 1.2, "strategy_ms": 1.9 } }
+//! ```
+
+use crate::plan::{ExecutionPlan, GripperEvent, Resolution, Strategy};
+use crate::rounds::Motion;
+use crate::safe_point::SafePointSearch;
+use crate::strategy::{Planned, StrategyOptions};
+use serde::Serialize;
+
+/// One predicted collision and how the strategy resolved it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RoundPrediction {
+    /// The round (0-based).
+    pub round: usize,
+    /// The two arms.
+    pub arms: (String, String),
+    /// First contact, s into the round.
+    pub time_s: f64,
+    /// Smallest distance over the contact, m.
+    pub min_distance_m: f64,
+    /// Nearest links.
+    pub links: (String, String),
+    /// How it was resolved.
+    pub resolved: Option<Resolution>,
+}
+
+/// One segment, without its trajectory.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SegmentSummary {
+    /// Start, s.
+    pub start_s: f64,
+    /// End, s.
+    pub end_s: f64,
+    /// What it does.
+    pub motion: Motion,
+}
+
+/// One arm's part.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ArmSummary {
+    /// The arm.
+    pub arm: String,
+    /// Time spent moving, s.
+    pub busy_s: f64,
+    /// Time spent waiting, s.
+    pub wait_s: f64,
+    /// The segments.
+    pub segments: Vec<SegmentSummary>,
+    /// Gripper events.
+    pub gripper: Vec<GripperEvent>,
+}
+
+/// The timed plan.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ExecutionSummary {
+    /// When the last arm finishes, s.
+    pub makespan_s: f64,
+    /// Closest approach of the arms over the plan, m.
+    pub closest_m: f64,
+    /// Clearance guaranteed between the final check's samples, m.
+    pub guarantee_m: f64,
+    /// Per arm.
+    pub arms: Vec<ArmSummary>,
+}
+
+/// Where the GMP's time went.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GmpTimings {
+    /// Everything, ms.
+    pub gmp_ms: f64,
+    /// Asking the planner for the rounds, ms.
+    pub rounds_ms: f64,
+    /// The strategy with its final check, ms.
+    pub strategy_ms: f64,
+}
+
+/// What `tma plan --strategy …` adds to the task planner's JSON.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlanSummary {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The safe-point search (hybrid only).
+    pub safe_point: Option<SafePointSearch>,
+    /// Every round that would collide under simultaneous execution.
+    pub predicted_collisions: Vec<RoundPrediction>,
+    /// The plan.
+    pub execution: ExecutionSummary,
+    /// Timings.
+    pub timings: GmpTimings,
+}
+
+impl PlanSummary {
+    /// Summarises `planned`, made with `opts`.
+    pub fn new(planned: &Planned, opts: &StrategyOptions) -> Self {
+        let p: &ExecutionPlan = &planned.plan;
+        let predicted_collisions = p
+            .predicted
+            .iter()
+            .zip(&p.resolutions)
+            .filter_map(|(c, res)| {
+                c.as_ref().map(|c| RoundPrediction {
+                    round: c.round,
+                    arms: c.arms.clone(),
+                    time_s: c.time_s,
+                    min_distance_m: c.min_distance_m,
+                    links: c.links.clone(),
+                    resolved: res.clone(),
+                })
+            })
+            .collect();
+        let arms = p
+            .arms
+            .iter()
+            .map(|a| {
+                let segments: Vec<SegmentSummary> = a
+                    .segments
+                    .iter()
+                    .map(|s| SegmentSummary {
+                        start_s: s.start_s,
+                        end_s: s.end_s(),
+                        motion: s.motion.clone(),
+                    })
+                    .collect();
+                let wait_s = segments
+                    .iter()
+                    .filter(|s| matches!(s.motion, Motion::Wait { .. }))
+                    .map(|s| s.end_s - s.start_s)
+                    .sum();
+                ArmSummary {
+                    arm: a.arm.clone(),
+                    busy_s: a.end_s() - wait_s,
+                    wait_s,
+                    segments,
+                    gripper: a.gripper.clone(),
+                }
+            })
+            .collect();
+        PlanSummary {
+            strategy: p.strategy,
+            safe_point: (p.strategy == Strategy::Hybrid).then_some(opts.safe_point.search),
+            predicted_collisions,
+            execution: ExecutionSummary {
+                makespan_s: p.makespan_s(),
+                closest_m: p.check.closest_m,
+                guarantee_m: p.check.guarantee_m,
+                arms,
+            },
+            timings: GmpTimings {
+                gmp_ms: planned.rounds_ms + planned.strategy_ms,
+                rounds_ms: planned.rounds_ms,
+                strategy_ms: planned.strategy_ms,
+            },
+        }
+    }
+
+    /// Pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+}
