@@ -15,9 +15,10 @@
 //! all capsules, which would make every step as small as the worst capsule's.
 
 use crate::error::{PlanError, Result};
+use nalgebra::Vector3;
 use tma_cell::arm_shapes::ArmShapes;
 use tma_cell::distance_capsule_capsule::capsule_capsule_distance;
-use tma_cell::{Arm, ArmModel, Cell, JointVector, DOF};
+use tma_cell::{Arm, ArmModel, Cell, Frame, JointVector, DOF};
 
 /// Smallest step along a segment, as a fraction of it.
 const MIN_STEP: f64 = 1e-4;
@@ -55,6 +56,8 @@ pub struct Checker<'a> {
     cell: &'a Cell,
     arm: &'a Arm,
     radii: Vec<JointVector>,
+    /// Every obstacle box as (world → box frame, half extents), for [`face_bound`].
+    boxes: Vec<(Frame, Vector3<f64>)>,
     /// Per self pair: the capsules and the joints that move one relative to the other.
     pairs: Vec<(usize, usize, [bool; DOF])>,
 }
@@ -74,10 +77,15 @@ impl<'a> Checker<'a> {
                 (i, j, std::array::from_fn(|k| k + 1 > lo && k < hi))
             })
             .collect();
+        let boxes = std::iter::once(&cell.config.table)
+            .chain(&cell.config.fixtures)
+            .map(|b| (b.pose.inverse(), b.half))
+            .collect();
         Checker {
             cell,
             arm,
             radii: capsule_radii(&arm.model),
+            boxes,
             pairs,
         }
     }
@@ -105,21 +113,32 @@ impl<'a> Checker<'a> {
             if s.frames[c].0 == 0 {
                 continue; // the base sits on the table
             }
-            let Some(d) = self
-                .cell
-                .environment
-                .distance(std::slice::from_ref(&s.capsules[c]))
-            else {
-                continue;
+            let margin = self.cell.config.environment_margin;
+            // A cheap lower bound first; the exact (parry) distance only when it is not enough.
+            let bound = self
+                .boxes
+                .iter()
+                .map(|(inv, half)| face_bound(inv, half, &s.capsules[c]))
+                .fold(f64::INFINITY, f64::min);
+            let gap = if bound > margin {
+                bound - margin
+            } else {
+                let Some(d) = self
+                    .cell
+                    .environment
+                    .distance(std::slice::from_ref(&s.capsules[c]))
+                else {
+                    continue;
+                };
+                if d.distance <= margin {
+                    return Err(PlanError::Collision {
+                        link_a: s.link_name(&self.arm.model, c).to_string(),
+                        link_b: d.obstacle,
+                        distance_m: d.distance,
+                    });
+                }
+                d.distance - margin
             };
-            let gap = d.distance - self.cell.config.environment_margin;
-            if gap <= 0.0 {
-                return Err(PlanError::Collision {
-                    link_a: s.link_name(&self.arm.model, c).to_string(),
-                    link_b: d.obstacle,
-                    distance_m: d.distance,
-                });
-            }
             clear = clear.min(gap);
             let v = rate(&self.radii[c], &[true; DOF]);
             if v > 0.0 {
@@ -166,6 +185,20 @@ impl<'a> Checker<'a> {
         }
         path.windows(2).try_for_each(|w| self.segment(&w[0], &w[1]))
     }
+}
+
+/// A lower bound on the distance from `capsule` to a box (given by the world →
+/// box transform and its half extents): the largest, over the six face planes,
+/// of the capsule's smallest signed distance to the plane. Exact for a capsule
+/// above a table top, inside its outline — the common case.
+fn face_bound(inv: &Frame, half: &Vector3<f64>, capsule: &tma_cell::Capsule) -> f64 {
+    let (a, b) = (inv.point(&capsule.a), inv.point(&capsule.b));
+    let mut best = f64::NEG_INFINITY;
+    for i in 0..3 {
+        best = best.max((a[i] - half[i]).min(b[i] - half[i]));
+        best = best.max((-a[i] - half[i]).min(-b[i] - half[i]));
+    }
+    best - capsule.radius
 }
 
 fn self_contact(s: &ArmShapes, arm: &Arm, i: usize, j: usize, d: f64) -> PlanError {
@@ -220,5 +253,45 @@ mod tests {
                 .is_ok(),
             "no post, no contact"
         );
+    }
+
+    #[test]
+    fn face_bound_is_a_lower_bound_exact_above_the_table() {
+        let c = cell_with_post();
+        let boxes: Vec<(Frame, Vector3<f64>)> = std::iter::once(&c.config.table)
+            .chain(&c.config.fixtures)
+            .map(|b| (b.pose.inverse(), b.half))
+            .collect();
+        let cap = |a: [f64; 3], b: [f64; 3]| tma_cell::Capsule {
+            a: Vector3::from(a),
+            b: Vector3::from(b),
+            radius: 0.03,
+        };
+        let above = cap([0.3, 0.2, 0.3], [0.4, 0.1, 0.5]);
+        let table = face_bound(&boxes[0].0, &boxes[0].1, &above);
+        assert!((table - 0.27).abs() < 1e-12, "{table}");
+        for k in 0..200 {
+            let t = k as f64 * 0.05;
+            let cp = cap(
+                [
+                    0.8 * t.sin(),
+                    0.5 * (1.3 * t).cos(),
+                    0.05 + 0.3 * t.cos().abs(),
+                ],
+                [0.1, -0.2 * t.sin(), 0.6],
+            );
+            let exact = c
+                .environment
+                .distance(std::slice::from_ref(&cp))
+                .map_or(f64::INFINITY, |d| d.distance);
+            let bound = boxes
+                .iter()
+                .map(|(i, h)| face_bound(i, h, &cp))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                bound <= exact + 1e-9,
+                "sample {k}: bound {bound} > exact {exact}"
+            );
+        }
     }
 }
