@@ -128,6 +128,16 @@ impl Data {
         // SAFETY: `nv` values; exclusive borrow.
         unsafe { slice_mut(p, n) }
     }
+    /// Applied generalised forces (`nv`), as last written.
+    pub fn qfrc_applied(&self) -> &[f64] {
+        // SAFETY: `nv` values, read-only borrow.
+        unsafe { slice(self.raw().qfrc_applied, self.nv) }
+    }
+    /// Actuator forces in joint space (`nv`), as of the last forward pass.
+    pub fn qfrc_actuator(&self) -> &[f64] {
+        // SAFETY: `nv` values, read-only borrow.
+        unsafe { slice(self.raw().qfrc_actuator, self.nv) }
+    }
     /// Bias forces C(q, q̇): gravity, Coriolis and centrifugal (`nv`), as of the last forward pass.
     pub fn qfrc_bias(&self) -> &[f64] {
         // SAFETY: `nv` values, read-only borrow.

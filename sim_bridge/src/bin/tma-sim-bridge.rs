@@ -1,0 +1,136 @@
+//! `tma-sim-bridge`: the two-iiwa cell in MuJoCo on the bus — the transport loop
+//! around [`tma_sim_bridge::bridge::SimBridge`].
+//!
+//! Receives on its own LCM instance into a queue, drains it before every
+//! physics step, steps when the pace ([`tma_sim_bridge::bridge::Pacer`]) says
+//! so and publishes what came due. See `sim_bridge/README.md` for channels
+//! and clock semantics.
+
+use std::path::PathBuf;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use clap::Parser;
+use tma_bus::runtime::{now_utime, CommonArgs, Component};
+use tma_sim_bridge::bridge::{self, BridgeOptions, Pace, Pacer, PieceSource, SimBridge, Speed};
+
+/// The MuJoCo two-iiwa cell behind ARM_TRAJECTORY/ARM_STATUS, GRIPPER_*, CELL_STATE (and IIWA_* with --iiwa-driver).
+#[derive(Parser, Debug)]
+#[command(name = "tma-sim-bridge", version)]
+struct Args {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// Simulated seconds per wall second (1.0 = real time), or `max`: as fast as
+    /// the physics goes while an arm moves, real time while every arm is idle
+    #[arg(long, default_value = "1.0")]
+    speed: Speed,
+    /// Directory with cell.toml, the URDF and the generated cell.xml
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// Scenario JSON placing the pieces (else --seed)
+    #[arg(long, conflicts_with = "seed")]
+    scenario: Option<PathBuf>,
+    /// Seed of the generated scenario [default: 0]
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Also speak drake-iiwa-driver's protocol: IIWA_STATUS every 5 ms of the
+    /// bridge clock (7 joints per arm, left first), IIWA_COMMAND setpoints
+    #[arg(long)]
+    iiwa_driver: bool,
+    /// Speak only the driver protocol and CELL_STATE, not ARM_*/GRIPPER_* (for
+    /// rehearsing tma-hw-bridge, which speaks those, against --iiwa-driver)
+    #[arg(long, requires = "iiwa_driver")]
+    no_bridge_channels: bool,
+    /// Refuse trajectories whose start_utime is further ahead of the bridge clock, s
+    #[arg(long, default_value_t = 600.0)]
+    max_ahead_s: f64,
+}
+
+fn run(args: Args) -> anyhow::Result<()> {
+    let mut comp = Component::start(&args.common, "tma-sim-bridge")?;
+    let source = match (&args.scenario, args.seed) {
+        (Some(p), _) => PieceSource::File(p.clone()),
+        (None, s) => PieceSource::Seed(s.unwrap_or(bridge::setup::DEFAULT_SEED)),
+    };
+    let cell = tma_cell::Cell::load(&args.models)
+        .with_context(|| format!("loading the cell from {}", args.models.display()))?;
+    let scenario = bridge::setup::scenario(&cell, &source)?;
+    let (cell, sim, pieces) = bridge::build(&args.models, &scenario)?;
+    let options = BridgeOptions {
+        bridge_channels: !args.no_bridge_channels,
+        iiwa_driver: args.iiwa_driver,
+        max_ahead_s: args.max_ahead_s,
+        max_velocity: bridge::setup::velocity_limits(&cell),
+        ..BridgeOptions::default()
+    };
+    let mut bridge = SimBridge::new(sim, pieces, options);
+    let (tx, rx) = mpsc::channel::<(String, Vec<u8>)>();
+    comp.lcm
+        .subscribe_raw(&bridge.listen_pattern(), move |ch, data, _| {
+            // The receiver lives as long as the loop; a send after it is gone is moot.
+            let _ = tx.send((ch.to_string(), data.to_vec()));
+        })?;
+    let publisher = comp.lcm.publisher();
+    let mut sink = |channel: &str, bytes: &[u8]| {
+        if let Err(e) = publisher.publish_raw(channel, bytes) {
+            tracing::warn!("{e}");
+        }
+    };
+    tracing::info!(
+        speed = ?args.speed,
+        pieces = scenario.pieces.len(),
+        iiwa_driver = args.iiwa_driver,
+        "simulating {}",
+        args.models.join("cell.xml").display()
+    );
+    comp.set_state("running");
+    let dt = bridge.sim().timestep();
+    let mut pacer = Pacer::new(args.speed, bridge.time(), Instant::now());
+    let mut last_report = Instant::now();
+    let (mut steps, mut sim_at_report) = (0u64, bridge.time());
+    while !comp.should_stop() {
+        comp.lcm.handle_timeout(Duration::ZERO)?;
+        while let Ok((ch, bytes)) = rx.try_recv() {
+            bridge.on_message(&ch, &bytes);
+        }
+        match pacer.pace(Instant::now(), bridge.time(), dt, bridge.busy()) {
+            Pace::Step => {
+                if let Err(e) = bridge.step(now_utime(), &mut sink) {
+                    // A MuJoCo error poisons the state; nothing sensible can follow.
+                    anyhow::bail!("physics failed at t = {:.3} s: {e}", bridge.time());
+                }
+                steps += 1;
+            }
+            Pace::Wait(d) => {
+                if d >= Duration::from_millis(1) {
+                    comp.lcm.handle_timeout(d)?;
+                } else {
+                    std::thread::sleep(d);
+                }
+            }
+        }
+        if last_report.elapsed() >= Duration::from_secs(10) {
+            let wall = last_report.elapsed().as_secs_f64();
+            tracing::info!(
+                sim_time_s = bridge.time(),
+                realtime_factor = (bridge.time() - sim_at_report) / wall,
+                steps,
+                lags_dropped = pacer.lags_dropped,
+                "clock"
+            );
+            (last_report, sim_at_report) = (Instant::now(), bridge.time());
+        }
+    }
+    comp.set_state("stopping");
+    Ok(())
+}
+
+fn main() {
+    let args = Args::parse();
+    if let Err(e) = run(args) {
+        tracing::error!("{e:#}");
+        eprintln!("tma-sim-bridge: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,18 @@
+//! The simulation bridge: the cell in physics behind the same channels as the hardware bridge.
+//!
+//! Split as Drake's iiwa interface is: a pure translator ([`translate`]:
+//! messages ↔ [`crate::physics::CellSim`] calls and state), the bridge core
+//! ([`SimBridge`]: bytes in, one physics step, due messages out; no I/O), the
+//! driver emulation ([`iiwa`], `--iiwa-driver`), the pace of the clock
+//! ([`clock`]) and the set-up from `models/` and a scenario ([`setup`]). The
+//! binary `tma-sim-bridge` is the thin transport loop around them.
+
+pub mod clock;
+pub mod core;
+pub mod iiwa;
+pub mod setup;
+pub mod translate;
+
+pub use self::core::{BridgeOptions, SimBridge, ARM_STATUS_PERIOD_S, CELL_STATE_PERIOD_S};
+pub use clock::{Pace, Pacer, Speed};
+pub use setup::{build, PieceSource, SetupError};

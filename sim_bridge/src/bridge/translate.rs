@@ -1,0 +1,333 @@
+//! The pure translator between bus messages and the simulated cell (no I/O).
+//!
+//! * [`trajectory`]: a `joint_trajectory_t` from `ARM_TRAJECTORY_<ARM>` →
+//!   an [`ArmTrajectory`] and its start on the bridge clock, or a [`Refusal`]
+//!   saying why not (wrong arm, joint count, sizes, NaN/inf, times, velocity
+//!   limits, start time). Position limits and the start-near-measured check are
+//!   [`CellSim::execute`]'s; its errors become refusals the same way.
+//! * [`gripper`]: a `gripper_command_t` → open or close.
+//! * [`arm_status`], [`gripper_status`], [`cell_state`]: the cell → status messages.
+//!
+//! Nothing here panics on bus input: every index is checked.
+
+use tma_lcmtypes::tma::{
+    ArmStatus, CellState, Contact, GripperCommand as GripperMsg, GripperStatus, JointTrajectory,
+    PieceState, Pose,
+};
+
+use crate::physics::{ArmTrajectory, CellContact, CellSim, ContactKind, GripperCommand};
+
+/// Why a trajectory or command is not executed; the text goes to `message`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct Refusal(pub String);
+
+/// A trajectory admitted by [`trajectory`]: what to hand to [`CellSim::execute`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Admitted {
+    /// The motion.
+    pub trajectory: ArmTrajectory,
+    /// When its time 0 is, on the bridge clock (simulated time), s.
+    pub start_time: f64,
+    /// How late `start_utime` was (s, 0 when on time or 0 = now): a start in the
+    /// past begins now, whole, rather than mid-way.
+    pub late_s: f64,
+}
+
+/// Limits the translator checks beyond the model's position limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryLimits {
+    /// Joints of the arm.
+    pub dof: usize,
+    /// Largest |velocity| of each joint at the samples, rad/s (empty: unchecked).
+    pub max_velocity: Vec<f64>,
+    /// How far ahead of the bridge clock `start_utime` may be, s.
+    pub max_ahead_s: f64,
+}
+
+/// Checks a trajectory message for `arm` at bridge time `now` (s) and turns it into an [`Admitted`].
+///
+/// `start_utime` is on the bridge clock (µs of simulated time, the clock of
+/// `ARM_STATUS.bridge_time_s`); 0 means now.
+pub fn trajectory(
+    msg: &JointTrajectory,
+    arm: &str,
+    limits: &TrajectoryLimits,
+    now: f64,
+) -> Result<Admitted, Refusal> {
+    let bad = |s: String| Err(Refusal(s));
+    if msg.arm != arm {
+        return bad(format!("arm {:?} on the channel of {arm:?}", msg.arm));
+    }
+    let (n, dof) = (msg.num_points, msg.num_joints);
+    if n < 1 {
+        return bad(format!("{n} points; a trajectory needs at least one"));
+    }
+    if dof != limits.dof as i32 {
+        return bad(format!("{dof} joints; the {arm} arm has {}", limits.dof));
+    }
+    let n = n as usize;
+    if msg.time_s.len() != n || msg.position.len() != n || msg.velocity.len() != n {
+        return bad(format!(
+            "inconsistent sizes: num_points {n}, {} times, {} position rows, {} velocity rows",
+            msg.time_s.len(),
+            msg.position.len(),
+            msg.velocity.len()
+        ));
+    }
+    for (i, (p, v)) in msg.position.iter().zip(&msg.velocity).enumerate() {
+        if p.len() != limits.dof || v.len() != limits.dof {
+            return bad(format!(
+                "inconsistent sizes: point {i} has {} positions and {} velocities, num_joints {dof}",
+                p.len(),
+                v.len()
+            ));
+        }
+        if !msg.time_s[i].is_finite() || p.iter().chain(v).any(|x| !x.is_finite()) {
+            return bad(format!("point {i} is not finite (NaN or infinite)"));
+        }
+        if i > 0 && msg.time_s[i] <= msg.time_s[i - 1] {
+            return bad(format!(
+                "point {i}: time {} s is not after {} s",
+                msg.time_s[i],
+                msg.time_s[i - 1]
+            ));
+        }
+        for (j, (&qd, &max)) in v.iter().zip(&limits.max_velocity).enumerate() {
+            if qd.abs() > max * 1.01 {
+                return bad(format!(
+                    "point {i}: joint {j} velocity {qd:.3} rad/s beyond the limit {max:.3} rad/s"
+                ));
+            }
+        }
+    }
+    if msg.time_s[0] < 0.0 {
+        return bad(format!(
+            "first point at {} s, before the start",
+            msg.time_s[0]
+        ));
+    }
+    let (start_time, late_s) = if msg.start_utime == 0 {
+        (now, 0.0)
+    } else {
+        let t = msg.start_utime as f64 * 1e-6;
+        if t - now > limits.max_ahead_s {
+            return bad(format!(
+                "start_utime {} is {:.1} s ahead of the bridge clock ({now:.3} s), more than {} s; \
+                 start_utime is on the bridge clock (ARM_STATUS.bridge_time_s, simulated time), not the wall clock",
+                msg.start_utime,
+                t - now,
+                limits.max_ahead_s
+            ));
+        }
+        if t < now {
+            (now, now - t)
+        } else {
+            (t, 0.0)
+        }
+    };
+    let trajectory = ArmTrajectory::new(
+        msg.time_s.clone(),
+        msg.position.clone(),
+        msg.velocity.clone(),
+    )
+    .map_err(|e| Refusal(e.to_string()))?;
+    Ok(Admitted {
+        trajectory,
+        start_time,
+        late_s,
+    })
+}
+
+/// A gripper command for `arm` → open or close. `MOVE` closes at a target
+/// position of 0.5 or more and opens below (the simulated gripper has two states).
+pub fn gripper(msg: &GripperMsg, arm: &str) -> Result<GripperCommand, Refusal> {
+    if msg.arm != arm {
+        return Err(Refusal(format!(
+            "arm {:?} on the channel of {arm:?}",
+            msg.arm
+        )));
+    }
+    match msg.action {
+        GripperMsg::ACTION_OPEN => Ok(GripperCommand::Open),
+        GripperMsg::ACTION_CLOSE => Ok(GripperCommand::Close),
+        GripperMsg::ACTION_MOVE if msg.position.is_finite() => Ok(if msg.position >= 0.5 {
+            GripperCommand::Close
+        } else {
+            GripperCommand::Open
+        }),
+        GripperMsg::ACTION_MOVE => Err(Refusal(format!("move to {}", msg.position))),
+        a => Err(Refusal(format!("unknown action {a}"))),
+    }
+}
+
+/// What the bridge tracks of an arm besides the physics: its `ARM_STATUS` state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmReport {
+    /// One of `ArmStatus::STATE_*`.
+    pub state: i8,
+    /// Trajectory executing, last executed, or last refused; 0 for none.
+    pub trajectory_id: i64,
+    /// Detail: the refusal's reason, "executing", …
+    pub message: String,
+}
+
+/// Fills `out` (an `ARM_STATUS_<ARM>` message, reused) for arm `k` of the cell.
+/// Progress is the running trajectory's fraction; `state` `EXECUTING` turns
+/// `IDLE` once the trajectory has finished (the caller keeps `report`).
+pub fn arm_status(
+    sim: &CellSim,
+    k: usize,
+    arm: &str,
+    report: &mut ArmReport,
+    utime: i64,
+    out: &mut ArmStatus,
+) {
+    out.utime = utime;
+    if out.arm != arm {
+        out.arm.clear();
+        out.arm.push_str(arm);
+    }
+    out.bridge_time_s = sim.time();
+    let dof = sim.layout().arms.get(k).map_or(0, |a| a.joints.len());
+    for v in [
+        &mut out.position,
+        &mut out.velocity,
+        &mut out.commanded,
+        &mut out.torque,
+    ] {
+        v.resize(dof, 0.0);
+    }
+    let _ = sim.arm_joints_into(k, &mut out.position);
+    let _ = sim.arm_velocities_into(k, &mut out.velocity);
+    let _ = sim.arm_setpoint_into(k, &mut out.commanded);
+    let _ = sim.arm_torques_into(k, &mut out.torque);
+    out.num_joints = dof as i32;
+    let progress = sim.progress(k).filter(|p| p.id == report.trajectory_id);
+    if report.state == ArmStatus::STATE_EXECUTING && progress.is_none_or(|p| p.finished) {
+        report.state = ArmStatus::STATE_IDLE;
+        report.message.clear();
+        report.message.push_str("finished; holding the last point");
+    }
+    out.progress = match (report.state, progress) {
+        (ArmStatus::STATE_REFUSED, _) => 0.0,
+        (_, Some(p)) => p.fraction,
+        (ArmStatus::STATE_IDLE, None) if report.trajectory_id != 0 => 1.0,
+        _ => 0.0,
+    };
+    out.trajectory_id = report.trajectory_id;
+    out.state = report.state;
+    if out.message != report.message {
+        out.message.clear();
+        out.message.push_str(&report.message);
+    }
+}
+
+/// `GRIPPER_STATUS_<ARM>` of arm `k`: `HOLDING` when a piece is welded to it,
+/// `MOVING` while a finger moves faster than 5 mm/s, else `OPEN`/`CLOSED` as commanded.
+pub fn gripper_status(
+    sim: &CellSim,
+    k: usize,
+    arm: &str,
+    command_id: i64,
+    fault: Option<&str>,
+    utime: i64,
+) -> GripperStatus {
+    let mut fingers = [0.0; 8];
+    let (n, speed) = sim.fingers_into(k, &mut fingers).unwrap_or((0, 0.0));
+    let commanded = sim.gripper_command(k).unwrap_or_default();
+    let holding = sim.holding(k).is_some();
+    let state = if fault.is_some() {
+        GripperStatus::STATE_FAULT
+    } else if holding {
+        GripperStatus::STATE_HOLDING
+    } else if speed > 0.005 {
+        GripperStatus::STATE_MOVING
+    } else if commanded == GripperCommand::Close {
+        GripperStatus::STATE_CLOSED
+    } else {
+        GripperStatus::STATE_OPEN
+    };
+    GripperStatus {
+        utime,
+        arm: arm.to_string(),
+        command_id,
+        state,
+        object_detected: holding,
+        num_fingers: n as i32,
+        finger_position: fingers[..n].to_vec(),
+        message: fault.unwrap_or("").to_string(),
+    }
+}
+
+/// The wire kind of a classified contact; `None` for the ones `CELL_STATE`
+/// leaves out (pieces resting on the table, contacts within one arm).
+pub fn contact_kind(kind: ContactKind) -> Option<i8> {
+    match kind {
+        ContactKind::ArmArm => Some(Contact::KIND_ARM_ARM),
+        ContactKind::ArmEnvironment => Some(Contact::KIND_ARM_ENV),
+        ContactKind::GripperPiece => Some(Contact::KIND_GRIPPER_PIECE),
+        ContactKind::PieceEnvironment | ContactKind::ArmSelf => None,
+        ContactKind::ArmPiece | ContactKind::PiecePiece | ContactKind::EnvironmentEnvironment => {
+            Some(Contact::KIND_OTHER)
+        }
+    }
+}
+
+/// One piece of the cell as the bus knows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BusPiece {
+    /// Index in [`crate::physics::CellLayout::pieces`].
+    pub index: usize,
+    /// Id on the bus (1-based scenario order; -1 for a model piece outside the scenario).
+    pub id: i32,
+}
+
+/// `CELL_STATE`: every piece's pose and holder, and the contacts other than
+/// pieces resting on the table and an arm touching itself, bodies by name.
+/// `depth_m` is MuJoCo's `-dist` (positive: penetration).
+pub fn cell_state(
+    sim: &CellSim,
+    arms: &[String],
+    pieces: &[BusPiece],
+    contacts: &[CellContact],
+    utime: i64,
+) -> CellState {
+    let pieces: Vec<PieceState> = pieces
+        .iter()
+        .filter_map(|p| {
+            let (position, quaternion) = sim.piece_pose(p.index).ok()?;
+            let held_by = (0..arms.len())
+                .find(|&k| sim.holding(k) == Some(p.index))
+                .map_or(String::new(), |k| arms[k].clone());
+            Some(PieceState {
+                id: p.id,
+                pose: Pose {
+                    position,
+                    quaternion,
+                },
+                held_by,
+            })
+        })
+        .collect();
+    let contacts: Vec<Contact> = contacts
+        .iter()
+        .filter_map(|c| {
+            Some(Contact {
+                kind: contact_kind(c.kind)?,
+                body_a: sim.body_name(c.body1).to_string(),
+                body_b: sim.body_name(c.body2).to_string(),
+                depth_m: -c.dist,
+                position: c.pos,
+            })
+        })
+        .collect();
+    CellState {
+        utime,
+        sim_time_s: sim.time(),
+        num_pieces: pieces.len() as i32,
+        pieces,
+        num_contacts: contacts.len() as i32,
+        contacts,
+    }
+}

@@ -1,0 +1,151 @@
+//! `tma-sim-bridge` as a process: trajectories over `ARM_TRAJECTORY_LEFT`, executed or refused.
+
+mod bus;
+
+use bus::*;
+use tma_bus::Lcm;
+use tma_lcmtypes::channels;
+use tma_lcmtypes::tma::{ArmStatus, JointTrajectory};
+
+fn first_status(
+    lcm: &mut Lcm,
+    rx: &std::sync::mpsc::Receiver<tma_bus::Received<ArmStatus>>,
+) -> ArmStatus {
+    wait_for(lcm, rx, TIMEOUT, |s| s.num_joints == 7).expect("ARM_STATUS_LEFT from the bridge")
+}
+
+/// Tolerances: progress reported by every status lies on one line of slope
+/// 1/duration in bridge time (1 ms); progress 1 within 10 ms of the planned end;
+/// measured joints within 2 mrad of the target 0.5 s after the end.
+#[test]
+fn a_trajectory_executes_with_progress_from_0_to_1_on_the_bridge_clock() {
+    let url = unique_url();
+    let _bridge = BridgeProcess::spawn(&url, &["--speed", "max"]);
+    let mut lcm = Lcm::new(&url).expect("lcm");
+    let (_, rx) = lcm
+        .inbox::<ArmStatus>(&channels::arm_status("left"))
+        .expect("inbox");
+    let s0 = first_status(&mut lcm, &rx);
+    assert_eq!(s0.state, ArmStatus::STATE_IDLE, "{}", s0.message);
+    let q0 = s0.position.clone();
+    let delta = [0.3, -0.2, 0.2, 0.3, -0.3, -0.2, 0.4];
+    let q1: Vec<f64> = q0.iter().zip(delta).map(|(a, d)| a + d).collect();
+    let duration = 3.0;
+    let msg = smooth("left", 11, &q0, &q1, duration, 31);
+    send(&lcm, &channels::arm_trajectory("left"), &msg);
+    let mut line: Vec<(f64, f64)> = Vec::new();
+    let done = wait_for(&mut lcm, &rx, TIMEOUT, |s| {
+        if s.trajectory_id == 11
+            && s.state == ArmStatus::STATE_EXECUTING
+            && s.progress > 0.0
+            && s.progress < 1.0
+        {
+            line.push((s.bridge_time_s, s.progress));
+        }
+        s.trajectory_id == 11 && s.progress >= 1.0
+    })
+    .expect("the trajectory finishes");
+    assert!(line.len() > 100, "only {} executing statuses", line.len());
+    let start = line[0].0 - line[0].1 * duration;
+    for &(t, p) in &line {
+        assert!(
+            (t - p * duration - start).abs() < 1e-3,
+            "progress {p} at {t}, start {start}"
+        );
+    }
+    let planned_end = start + duration;
+    println!(
+        "bus tracking: finished at {:.4} s, planned {planned_end:.4} s",
+        done.bridge_time_s
+    );
+    assert!(done.bridge_time_s >= planned_end - 1e-3 && done.bridge_time_s <= planned_end + 0.01);
+    let settled = wait_for(&mut lcm, &rx, TIMEOUT, |s| {
+        s.bridge_time_s > planned_end + 0.5
+    })
+    .expect("status after the end");
+    let err = max_abs_diff(&settled.position, &q1);
+    println!("bus tracking: final joint error {err:.2e} rad");
+    assert!(err < 2e-3, "{err} rad from the target");
+    assert_eq!(settled.state, ArmStatus::STATE_IDLE);
+    assert_eq!(settled.progress, 1.0);
+}
+
+/// Every kind of bad input is refused with a reason, and the arm holds still
+/// (within 1 mrad) meanwhile; undecodable bytes are dropped and the bridge goes on.
+#[test]
+fn bad_trajectories_are_refused_with_a_reason_and_the_arm_holds() {
+    let url = unique_url();
+    let _bridge = BridgeProcess::spawn(&url, &["--speed", "max"]);
+    let mut lcm = Lcm::new(&url).expect("lcm");
+    let (_, rx) = lcm
+        .inbox::<ArmStatus>(&channels::arm_status("left"))
+        .expect("inbox");
+    let q0 = first_status(&mut lcm, &rx).position;
+    let ch = channels::arm_trajectory("left");
+    let good = |id| {
+        smooth(
+            "left",
+            id,
+            &q0,
+            &q0.iter().map(|q| q + 0.05).collect::<Vec<_>>(),
+            1.0,
+            11,
+        )
+    };
+    let mut cases: Vec<(&str, JointTrajectory)> = Vec::new();
+    let mut m = good(101);
+    m.num_joints = 6;
+    for r in m.position.iter_mut().chain(m.velocity.iter_mut()) {
+        r.truncate(6);
+    }
+    cases.push(("6 joints", m));
+    let mut m = good(102);
+    m.position[4][2] = f64::NAN;
+    cases.push(("not finite", m));
+    let far: Vec<f64> = q0
+        .iter()
+        .enumerate()
+        .map(|(j, &q)| if j == 0 { 3.1 } else { q })
+        .collect();
+    cases.push((
+        "outside the limits",
+        smooth("left", 103, &q0, &far, 30.0, 31),
+    ));
+    let away: Vec<f64> = q0.iter().map(|q| q - 0.3).collect();
+    cases.push(("starts away", smooth("left", 104, &away, &q0, 2.0, 11)));
+    let mut m = good(105);
+    m.num_points = 0;
+    m.time_s.clear();
+    m.position.clear();
+    m.velocity.clear();
+    cases.push(("0 points", m));
+    let mut m = good(106);
+    m.time_s[3] = m.time_s[2];
+    cases.push(("is not after", m));
+    let mut m = good(107);
+    m.arm = "right".into();
+    cases.push(("on the channel of", m));
+    let fast: Vec<f64> = q0.iter().map(|q| q - 0.5).collect();
+    cases.push(("beyond the limit", smooth("left", 108, &q0, &fast, 0.2, 11)));
+    let mut m = good(109);
+    m.start_utime = tma_bus::runtime::now_utime();
+    cases.push(("not the wall clock", m));
+    for (reason, msg) in &cases {
+        send(&lcm, &ch, msg);
+        let id = msg.trajectory_id;
+        let s = wait_for(&mut lcm, &rx, TIMEOUT, |s| s.trajectory_id == id)
+            .unwrap_or_else(|| panic!("no status for {reason}"));
+        println!("{reason}: {}", s.message);
+        assert_eq!(s.state, ArmStatus::STATE_REFUSED, "{reason}: {}", s.message);
+        assert!(s.message.contains(reason), "{reason}: {}", s.message);
+        assert_eq!(s.progress, 0.0);
+        let moved = max_abs_diff(&s.position, &q0);
+        assert!(moved < 1e-3, "{reason}: the arm moved {moved} rad");
+    }
+    lcm.publish_raw(&ch, b"not a trajectory").expect("garbage");
+    let later = wait_for(&mut lcm, &rx, TIMEOUT, |_| true).expect("still publishing");
+    assert!(max_abs_diff(&later.position, &q0) < 1e-3);
+    send(&lcm, &ch, &good(110));
+    let ok = wait_for(&mut lcm, &rx, TIMEOUT, |s| s.trajectory_id == 110).expect("status");
+    assert_eq!(ok.state, ArmStatus::STATE_EXECUTING, "{}", ok.message);
+}
