@@ -13,7 +13,8 @@
 //! (position, rotation vector) from the current TCP to the next point on the
 //! line, `λ` a small damping, `m` the limit margin and `dt` the time step the
 //! planner assumes per waypoint ([`crate::PlannerConfig::cartesian_dt_s`]). The
-//! QP is solved with `clarabel`. Targets are absolute points on the line, so the
+//! QP is solved with `clarabel` whenever a bound is active (when the unconstrained
+//! minimiser is within the bounds it is the QP's solution, found by Cholesky). Targets are absolute points on the line, so the
 //! first-order error of one step is corrected by the next; the last waypoint is
 //! iterated to convergence and then replaced by the analytic IK solution
 //! nearest to it, so a descend ends exactly at the IK of the grasp pose.
@@ -82,7 +83,7 @@ pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
 
 const DAMPING: f64 = 1e-6;
 /// Iterations allowed at the final waypoint to converge.
-const FINAL_ITERATIONS: usize = 8;
+const FINAL_ITERATIONS: usize = 4;
 /// Convergence threshold at the final waypoint (m and rad).
 const FINAL_TOLERANCE: f64 = 1e-9;
 
@@ -92,6 +93,24 @@ fn step(arm: &Arm, q: &JointVector, target: &Frame, cfg: &PlannerConfig) -> Resu
     let e = pose_error(&tcp, target);
     let h = j.transpose() * j + SMatrix::<f64, DOF, DOF>::identity() * DAMPING;
     let g = -(j.transpose() * e);
+    let mut b = vec![0.0; 2 * DOF];
+    let m = cfg.joint_limit_margin_rad;
+    for k in 0..DOF {
+        let jt = &arm.model.joints[k];
+        let v = jt.velocity * cfg.cartesian_dt_s;
+        let hi = (jt.upper - m - q[k]).min(v).max(0.0);
+        let lo = (jt.lower + m - q[k]).max(-v).min(0.0);
+        b[k] = hi;
+        b[DOF + k] = -lo;
+    }
+    // The objective is strictly convex: when its unconstrained minimiser is within
+    // the bounds it is the QP's solution, and the interior-point solve is skipped.
+    if let Some(chol) = h.cholesky() {
+        let x = chol.solve(&-g);
+        if (0..DOF).all(|k| x[k] <= b[k] && -x[k] <= b[DOF + k]) {
+            return Ok(std::array::from_fn(|k| q[k] + x[k]));
+        }
+    }
     // Upper triangle of H, column by column.
     let mut colptr = vec![0usize];
     let (mut rows, mut vals) = (Vec::with_capacity(28), Vec::with_capacity(28));
@@ -111,16 +130,6 @@ fn step(arm: &Arm, q: &JointVector, target: &Frame, cfg: &PlannerConfig) -> Resu
         (0..DOF).flat_map(|c| [c, DOF + c]).collect(),
         (0..DOF).flat_map(|_| [1.0, -1.0]).collect(),
     );
-    let mut b = vec![0.0; 2 * DOF];
-    let m = cfg.joint_limit_margin_rad;
-    for k in 0..DOF {
-        let jt = &arm.model.joints[k];
-        let v = jt.velocity * cfg.cartesian_dt_s;
-        let hi = (jt.upper - m - q[k]).min(v).max(0.0);
-        let lo = (jt.lower + m - q[k]).max(-v).min(0.0);
-        b[k] = hi;
-        b[DOF + k] = -lo;
-    }
     let settings = DefaultSettings {
         verbose: false,
         max_iter: 60,
@@ -279,5 +288,38 @@ mod tests {
             matches!(e, Err(PlanError::Cartesian { what: "lift", progress_m, .. }) if progress_m > 0.1),
             "{e:?}"
         );
+    }
+
+    #[test]
+    fn active_velocity_bounds_clip_each_step() {
+        let c = cell();
+        let arm = &c.arms[0];
+        let cfg = PlannerConfig {
+            cartesian_dt_s: 0.002,
+            ..PlannerConfig::default()
+        };
+        let mut target = arm.fk_tcp(&arm.home);
+        target.p.z -= 0.05;
+        let Ok(q) = step(arm, &arm.home, &target, &cfg) else {
+            panic!("QP failed")
+        };
+        let bound: Vec<f64> = arm
+            .model
+            .joints
+            .iter()
+            .map(|j| j.velocity * cfg.cartesian_dt_s)
+            .collect();
+        let moved: Vec<f64> = (0..DOF).map(|k| (q[k] - arm.home[k]).abs()).collect();
+        assert!(
+            (0..DOF).all(|k| moved[k] <= bound[k] * (1.0 + 1e-6)),
+            "{moved:?} vs {bound:?}"
+        );
+        assert!(
+            (0..DOF).any(|k| moved[k] >= bound[k] * 0.99),
+            "some bound is active: {moved:?}"
+        );
+        let before = arm.fk_tcp(&arm.home).error_to(&target).0;
+        let after = arm.fk_tcp(&q).error_to(&target).0;
+        assert!(after < before, "{after} < {before}");
     }
 }
