@@ -14,7 +14,9 @@
 //! Due times, in simulated time: `ARM_STATUS_<ARM>` every 5 ms (200 Hz),
 //! `GRIPPER_STATUS_<ARM>` every 20 ms and at once after a command,
 //! `CELL_STATE` every 20 ms (50 Hz), `IIWA_STATUS` every 5 ms with
-//! `--iiwa-driver`.
+//! `--iiwa-driver`; each at the first physics step at or after its mark,
+//! stamped with that step's true time (with the cell's 2 ms step the 5 ms
+//! messages come alternately 4 and 6 ms apart, 5 ms on average).
 //!
 //! Startup and bad input: the arms start at their home position and hold it;
 //! a refused trajectory stops a running one and the arm holds where it is
@@ -324,8 +326,9 @@ impl SimBridge {
                 r.message = "IIWA_COMMAND stopped; holding its last setpoint".into();
             }
         }
-        let half = 0.5 * self.sim.timestep();
-        if now + half >= self.next_status {
+        // At the first step at or after each mark (stamped with the step's true time).
+        let eps = 1e-9;
+        if now + eps >= self.next_status {
             self.next_status = next_due(self.next_status, now, ARM_STATUS_PERIOD_S);
             if self.options.bridge_channels {
                 for k in 0..self.arms.len() {
@@ -345,7 +348,7 @@ impl SimBridge {
                 encode_send(s, channels::IIWA_STATUS, &mut self.buf, sink);
             }
         }
-        let cell_due = now + half >= self.next_cell;
+        let cell_due = now + eps >= self.next_cell;
         if cell_due {
             self.next_cell = next_due(self.next_cell, now, CELL_STATE_PERIOD_S);
             self.sim.contacts_into(&mut self.contacts);
