@@ -170,3 +170,71 @@ impl PlanSummary {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::SimplePlanner;
+    use crate::scenario::{sequence, Sharing};
+    use crate::strategy::plan_sequence;
+
+    #[test]
+    fn the_json_has_what_tma_plan_prints() {
+        let Some(cell) = crate::bench::committed_cell() else {
+            panic!("committed cell does not load")
+        };
+        let planner = SimplePlanner::new(&cell);
+        let opts = StrategyOptions::default();
+        let colliding = (0..40).find_map(|seed| {
+            let seq = sequence(&cell, 4, seed, Sharing::Nearest)?;
+            let planned = plan_sequence(&cell, &planner, &seq, Strategy::Hybrid, &opts).ok()?;
+            planned
+                .plan
+                .predicted
+                .iter()
+                .any(Option::is_some)
+                .then_some(planned)
+        });
+        let Some(planned) = colliding else {
+            panic!("no colliding task in 40 seeds")
+        };
+        let json: serde_json::Value =
+            match serde_json::from_str(&PlanSummary::new(&planned, &opts).to_json()) {
+                Ok(v) => v,
+                Err(e) => panic!("summary is not JSON: {e}"),
+            };
+        assert_eq!(json["strategy"], "hybrid");
+        assert_eq!(json["safe_point"], "binary");
+        let first = &json["predicted_collisions"][0];
+        assert!(first["time_s"].as_f64().is_some_and(|t| t > 0.0), "{first}");
+        assert!(
+            first["min_distance_m"]
+                .as_f64()
+                .is_some_and(|d| d <= cell.margin()),
+            "{first}"
+        );
+        assert!(first["resolved"]["how"].is_string(), "{first}");
+        let makespan = json["execution"]["makespan_s"].as_f64().unwrap_or(f64::NAN);
+        assert!((makespan - planned.plan.makespan_s()).abs() < 1e-9);
+        let arm = &json["execution"]["arms"][0];
+        assert!(
+            arm["segments"].as_array().is_some_and(|s| !s.is_empty()),
+            "{arm}"
+        );
+        assert_eq!(arm["segments"][0]["start_s"], 0.0);
+        assert!(
+            arm["gripper"][0]["action"] == "close" && arm["gripper"][0]["piece"].is_u64(),
+            "{arm}"
+        );
+        assert!(json["timings"]["gmp_ms"].as_f64().is_some_and(|t| t > 0.0));
+        // Other strategies carry no safe-point search.
+        let seq = sequence(&cell, 4, 0, Sharing::Nearest);
+        let seq_plan =
+            seq.and_then(|s| plan_sequence(&cell, &planner, &s, Strategy::Sequential, &opts).ok());
+        let Some(p) = seq_plan else {
+            panic!("sequential plan failed")
+        };
+        assert!(serde_json::to_value(PlanSummary::new(&p, &opts))
+            .is_ok_and(|v| v["safe_point"].is_null()));
+    }
+}
