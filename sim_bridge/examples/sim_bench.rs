@@ -1,9 +1,10 @@
-//! Prints this crate's benchmark medians and the realtime factor derived from `sim_step`.
+//! Prints this crate's benchmark medians and the realtime factors: of the physics
+//! (`dt / sim_step`) and of the bridge (`1e6 / sim_realtime_factor`).
 //!
 //! `cargo run --release -p tma-sim-bridge --example sim_bench` (until `tma bench` gathers it).
 
 use tma_bench::{measure, Budget};
-use tma_sim_bridge::bench::{benches, cell_mjcf_path, realtime_factor};
+use tma_sim_bridge::bench::{benches, cell_mjcf_path, realtime_factor, realtime_factor_of_median};
 use tma_sim_bridge::mujoco::Model;
 
 fn main() {
@@ -24,8 +25,15 @@ fn main() {
         if m.name == "sim_step" {
             println!(
                 "{:<22} {:>8.1} x real time at dt = {dt} s (dt / sim_step median)",
-                "sim_realtime_factor",
+                "  physics alone",
                 realtime_factor(dt, m.median_us)
+            );
+        }
+        if m.name == "sim_realtime_factor" {
+            println!(
+                "{:<22} {:>8.1} x real time (1e6 / median: the bridge with its messages)",
+                "  bridge",
+                realtime_factor_of_median(m.median_us)
             );
         }
     }

@@ -4,11 +4,14 @@
 //!   both arms, `mj_step2`) of the generated two-iiwa cell while both arms move
 //!   (each swings ±0.2 rad around its start position on every joint, so there
 //!   are contacts of the pieces with the table and constraint work as in a run).
-//! * `sim_realtime_factor` = simulated seconds per wall second at the model's
-//!   timestep = `timestep / median(sim_step)`; see [`realtime_factor`]. It is a
-//!   ratio, not a time, so it is computed from the `sim_step` median rather
-//!   than measured as a separate benchmark: with dt = 2 ms, a 40 µs step
-//!   median is 50× real time.
+//! * `sim_realtime_factor`: one repetition is one simulated second of the
+//!   bridge as `--speed max` runs it, without the network: every physics step
+//!   of both moving arms plus every message the bridge builds and encodes in
+//!   that second (`ARM_STATUS` ×2 at 200 Hz, `GRIPPER_STATUS` ×2 and
+//!   `CELL_STATE` at 50 Hz). Its median in µs is wall µs per simulated second,
+//!   so the realtime factor (simulated s per wall s) is `1e6 / median_us`
+//!   ([`realtime_factor_of_median`]); with dt = 2 ms, a 40 µs `sim_step`
+//!   median is 50× ([`realtime_factor`]).
 //!
 //! The cell comes from `$TMA_CELL_MJCF` or else `models/cell.xml` of the
 //! workspace; when it is missing or does not load, [`benches`] logs why and
@@ -25,6 +28,11 @@ pub fn realtime_factor(timestep_s: f64, step_median_us: f64) -> f64 {
     timestep_s * 1e6 / step_median_us
 }
 
+/// The realtime factor from `sim_realtime_factor`'s median (µs per simulated second).
+pub fn realtime_factor_of_median(median_us: f64) -> f64 {
+    1e6 / median_us
+}
+
 /// Where the generated cell MJCF is looked for.
 pub fn cell_mjcf_path() -> PathBuf {
     std::env::var_os("TMA_CELL_MJCF")
@@ -37,7 +45,14 @@ pub fn benches() -> Vec<Bench> {
     let path = cell_mjcf_path();
     let specs = [ArmSpec::standard("left"), ArmSpec::standard("right")];
     match CellSim::from_file(&path, &specs, SimOptions::default()) {
-        Ok(sim) => vec![step_bench(sim)],
+        Ok(sim) => {
+            let mut v = vec![step_bench(sim)];
+            match CellSim::from_file(&path, &specs, SimOptions::default()) {
+                Ok(sim) => v.push(realtime_bench(sim)),
+                Err(e) => tracing::warn!("sim_realtime_factor skipped: {e}"),
+            }
+            v
+        }
         Err(e) => {
             tracing::warn!("sim benches skipped: {}: {e}", path.display());
             vec![]
@@ -90,6 +105,41 @@ pub fn step_bench(mut sim: CellSim) -> Bench {
     )
 }
 
+/// The `sim_realtime_factor` benchmark over a given cell: one simulated second of the bridge per repetition.
+pub fn realtime_bench(sim: CellSim) -> Bench {
+    let pieces = (0..sim.layout().pieces.len())
+        .map(|index| crate::bridge::translate::BusPiece {
+            index,
+            id: index as i32 + 1,
+        })
+        .collect();
+    let mut bridge =
+        crate::bridge::SimBridge::new(sim, pieces, crate::bridge::BridgeOptions::default());
+    let period = 2.0;
+    let mut next_swing = 0.0;
+    let mut bytes = 0usize;
+    Bench::new(
+        "sim_realtime_factor",
+        "one simulated second of the bridge at --speed max (physics + messages, no network); factor = 1e6 / median µs",
+        move || {
+            let end = bridge.time() + 1.0;
+            while bridge.time() < end {
+                if bridge.time() >= next_swing {
+                    let sim = bridge.sim_mut();
+                    if let Err(e) = swing(sim, period) {
+                        tracing::warn!("sim_realtime_factor: cannot start the swing: {e}");
+                    }
+                    next_swing = bridge.time() + period;
+                }
+                if let Err(e) = bridge.step(0, &mut |_, b| bytes += b.len()) {
+                    tracing::error!("sim_realtime_factor: {e}");
+                    return;
+                }
+            }
+        },
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -98,5 +148,6 @@ mod tests {
     fn realtime_factor_is_timestep_over_step_time() {
         assert_eq!(realtime_factor(0.002, 40.0), 50.0);
         assert_eq!(realtime_factor(0.001, 10.0), 100.0);
+        assert_eq!(realtime_factor_of_median(20_000.0), 50.0);
     }
 }

@@ -96,3 +96,20 @@ fn png_files_decode_to_the_same_pixels_in_mujocos_png_reader() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `render_scenario` (what `tma render` calls): frames of a seeded scenario's
+/// round and a sheet, the frames differing as the arm moves.
+#[test]
+fn render_scenario_writes_frames_and_a_sheet_of_a_seeded_scenario() {
+    let models = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models");
+    let cell = tma_cell::Cell::load(&models).expect("cell");
+    let scenario = tma_cell::scenario::Scenario::random(&cell, 4, 3).expect("scenario");
+    let out = std::env::temp_dir().join(format!("tma-render-scenario-{}", std::process::id()));
+    let files = tma_sim_bridge::render::render_scenario(&models, &scenario, &out).expect("render");
+    assert_eq!(files.len(), tma_sim_bridge::render::FRAMES + 2);
+    assert!(files.last().is_some_and(|f| f.ends_with("sheet.png")));
+    let first = std::fs::read(&files[0]).expect("frame 0");
+    let middle = std::fs::read(&files[files.len() / 2]).expect("a middle frame");
+    assert!(first.starts_with(b"\x89PNG") && first != middle);
+    let _ = std::fs::remove_dir_all(&out);
+}

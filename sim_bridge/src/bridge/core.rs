@@ -140,6 +140,11 @@ impl SimBridge {
         &self.sim
     }
 
+    /// The simulated cell, mutably (benchmarks and tests drive it directly).
+    pub fn sim_mut(&mut self) -> &mut CellSim {
+        &mut self.sim
+    }
+
     /// The bridge clock (simulated time), s.
     pub fn time(&self) -> f64 {
         self.sim.time()

@@ -2,13 +2,16 @@
 //!
 //! Entry points: [`Renderer::new`] (EGL surfaceless, Mesa; no display needed),
 //! [`Renderer::render`] → [`Image`], [`Image::write_png`], and
-//! [`contact_sheet`] to tile frames of a run into one picture.
+//! [`contact_sheet`] to tile frames of a run into one picture;
+//! [`render_scenario`] for `tma render` (a scenario and one pick-and-place).
 
 mod egl;
 pub mod png;
 mod renderer;
+mod scenario;
 
 pub use renderer::{Camera, Renderer};
+pub use scenario::{render_scenario, RenderScenarioError, FRAMES};
 
 use crate::mujoco::MjError;
 
