@@ -124,6 +124,12 @@ pub enum Error {
         /// The limit, rad/s².
         max: f64,
     },
+    /// `tma-cell` refused the samples as a curve (after this crate's own checks passed).
+    #[error("trajectory is not a valid curve: {reason}")]
+    Curve {
+        /// `tma-cell`'s reason.
+        reason: String,
+    },
     /// The bridge is holding and takes no trajectory until the reason is gone.
     #[error("refused while holding: {reason}")]
     Holding {

@@ -1,13 +1,18 @@
-//! Joint limits of the KUKA LBR iiwa 14 R820, as `models/iiwa14.urdf` gives
-//! them (position ±170/120/170/120/170/120/175°, velocity 85/85/100/75/130/
-//! 135/135 °/s, acceleration 8/8/10/10/15/15/20 rad/s²).
-//!
-//! Kept here because `tma-cell`'s arm model was not committed when this crate
-//! was written; when it is, [`JointLimits::from_slices`] takes its vectors and
-//! this table becomes a test that both agree.
+//! [`JointLimits`]: the position, velocity and acceleration limits the
+//! bridge enforces, taken from `tma-cell`'s arm model of the project's
+//! `models/iiwa14.urdf` (position ±170/120/170/120/170/120/175°, velocity
+//! 85/85/100/75/130/135/135 °/s, acceleration 8/8/10/10/15/15/20 rad/s²), so
+//! the planners and the bridge agree by construction.
+
+use std::path::Path;
+use std::sync::OnceLock;
+use tma_cell::ArmModel;
 
 /// Joints per arm.
-pub const DOF: usize = 7;
+pub const DOF: usize = tma_cell::DOF;
+
+/// The project's iiwa 14 URDF, embedded so the bridge needs no files to start.
+const IIWA14_URDF: &str = include_str!("../../models/iiwa14.urdf");
 
 /// Position, velocity and acceleration limits of one arm's joints.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,33 +27,30 @@ pub struct JointLimits {
     pub acceleration: [f64; DOF],
 }
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
-
 impl JointLimits {
-    /// The iiwa 14 R820's limits (module docs).
-    pub fn iiwa14() -> JointLimits {
-        let pos = [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0].map(|d| d * DEG);
+    /// The limits of an arm model.
+    pub fn from_model(m: &ArmModel) -> JointLimits {
         JointLimits {
-            lower: pos.map(|p| -p),
-            upper: pos,
-            velocity: [85.0, 85.0, 100.0, 75.0, 130.0, 135.0, 135.0].map(|d| d * DEG),
-            acceleration: [8.0, 8.0, 10.0, 10.0, 15.0, 15.0, 20.0],
+            lower: std::array::from_fn(|k| m.joints[k].lower),
+            upper: std::array::from_fn(|k| m.joints[k].upper),
+            velocity: m.velocity_limits(),
+            acceleration: m.acceleration_limits(),
         }
     }
 
-    /// Limits from per-joint vectors (e.g. another crate's arm model).
-    pub fn from_slices(
-        lower: [f64; DOF],
-        upper: [f64; DOF],
-        velocity: [f64; DOF],
-        acceleration: [f64; DOF],
-    ) -> JointLimits {
-        JointLimits {
-            lower,
-            upper,
-            velocity,
-            acceleration,
-        }
+    /// The limits in a URDF file (`--urdf`).
+    pub fn load(path: &Path) -> tma_cell::Result<JointLimits> {
+        ArmModel::load(path).map(|m| JointLimits::from_model(&m))
+    }
+
+    /// The iiwa 14 R820's limits from the embedded `models/iiwa14.urdf`.
+    pub fn iiwa14() -> JointLimits {
+        static LIMITS: OnceLock<JointLimits> = OnceLock::new();
+        *LIMITS.get_or_init(|| {
+            let m = ArmModel::parse(IIWA14_URDF, Path::new("models/iiwa14.urdf"));
+            // Compiled in and checked by this module's test: not outside input.
+            JointLimits::from_model(&m.expect("models/iiwa14.urdf parses (tested)"))
+        })
     }
 
     /// Narrows the position range by `margin` rad at both ends (drake-iiwa-driver
@@ -75,7 +77,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn iiwa14_matches_the_urdf_numbers() {
+    fn iiwa14_comes_from_the_urdf() {
         let l = JointLimits::iiwa14();
         assert!((l.upper[0] - 2.9670597283903604).abs() < 1e-12);
         assert!((l.upper[6] - 3.0543261909900767).abs() < 1e-12);
@@ -83,5 +85,10 @@ mod tests {
         assert!((l.velocity[5] - 2.356194490192345).abs() < 1e-12);
         assert_eq!(l.acceleration, [8.0, 8.0, 10.0, 10.0, 15.0, 15.0, 20.0]);
         assert!(l.lower.iter().zip(&l.upper).all(|(a, b)| a < b));
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/iiwa14.urdf");
+        assert_eq!(JointLimits::load(&file).unwrap(), l);
+        let narrow = l.with_position_margin(0.1).with_velocity_scale(0.5);
+        assert!((narrow.upper[0] - (l.upper[0] - 0.1)).abs() < 1e-12);
+        assert!((narrow.velocity[0] - l.velocity[0] * 0.5).abs() < 1e-12);
     }
 }

@@ -1,18 +1,16 @@
-//! [`Trajectory`]: a validated `ARM_TRAJECTORY_<ARM>` message and its cubic
-//! Hermite interpolation, the same curve `tma-cell`'s `JointTrajectory` and the
-//! sim bridge follow (positions and velocities continuous, samples reproduced
-//! exactly, the first position held before the first sample and the last after
-//! the last).
+//! [`Trajectory`]: a validated `ARM_TRAJECTORY_<ARM>` message as
+//! `tma-cell`'s [`Curve`] (the project's shared trajectory type: cubic
+//! Hermite through the samples, the first position held before the first
+//! sample and the last after the last), so the bridge executes exactly the
+//! curve the planners checked.
 //!
 //! Entry points: [`Trajectory::from_msg`] (shape, finiteness, times, then the
 //! exact position, velocity and acceleration bounds of every cubic segment
 //! against [`JointLimits`]) and [`Trajectory::sample`] (no allocation).
-//!
-//! Kept here because `tma-cell`'s trajectory type was not committed when this
-//! crate was written; the curve is the same.
 
 use crate::error::{Error, Result};
 use crate::limits::{JointLimits, DOF};
+pub use tma_cell::trajectory::JointTrajectory as Curve;
 use tma_lcmtypes::tma::JointTrajectory;
 
 /// Relative slack on velocity and acceleration limits, so a planner that
@@ -28,9 +26,7 @@ pub struct Trajectory {
     pub id: i64,
     /// The message's `start_utime` (0 = on receipt).
     pub start_utime: i64,
-    times: Vec<f64>,
-    pos: Vec<[f64; DOF]>,
-    vel: Vec<[f64; DOF]>,
+    curve: Curve,
 }
 
 /// Coefficients of one joint on one segment: p(τ) = p0 + v0 τ + c2 τ² + c3 τ³.
@@ -149,119 +145,107 @@ impl Trajectory {
                 max_s: max_duration_s,
             });
         }
-        let traj = Trajectory {
+        check_limits(&msg.time_s, &pos, &vel, limits)?;
+        let curve = Curve::from_arrays(&msg.time_s, &pos, &vel).map_err(|e| Error::Curve {
+            reason: e.to_string(),
+        })?;
+        Ok(Trajectory {
             id: msg.trajectory_id,
             start_utime: msg.start_utime,
-            times: msg.time_s.clone(),
-            pos,
-            vel,
-        };
-        traj.check_limits(limits)?;
-        Ok(traj)
+            curve,
+        })
     }
+}
 
-    fn check_limits(&self, l: &JointLimits) -> Result<()> {
-        let vmax = |j: usize| l.velocity[j] * (1.0 + LIMIT_TOLERANCE) + 1e-9;
-        let amax = |j: usize| l.acceleration[j] * (1.0 + LIMIT_TOLERANCE) + 1e-9;
-        let check_p = |j: usize, t: f64, value: f64| {
-            if value < l.lower[j] - POSITION_TOLERANCE || value > l.upper[j] + POSITION_TOLERANCE {
-                Err(Error::PositionLimit {
-                    joint: j,
-                    t,
-                    value,
-                    min: l.lower[j],
-                    max: l.upper[j],
-                })
-            } else {
-                Ok(())
+/// The exact bounds of every cubic segment (positions at the stationary
+/// points, speeds at the inflections, accelerations at the ends).
+fn check_limits(
+    times: &[f64],
+    pos: &[[f64; DOF]],
+    vel: &[[f64; DOF]],
+    l: &JointLimits,
+) -> Result<()> {
+    let vmax = |j: usize| l.velocity[j] * (1.0 + LIMIT_TOLERANCE) + 1e-9;
+    let amax = |j: usize| l.acceleration[j] * (1.0 + LIMIT_TOLERANCE) + 1e-9;
+    let check_p = |j: usize, t: f64, value: f64| {
+        if value < l.lower[j] - POSITION_TOLERANCE || value > l.upper[j] + POSITION_TOLERANCE {
+            Err(Error::PositionLimit {
+                joint: j,
+                t,
+                value,
+                min: l.lower[j],
+                max: l.upper[j],
+            })
+        } else {
+            Ok(())
+        }
+    };
+    let check_v = |j: usize, t: f64, value: f64| {
+        if value.abs() > vmax(j) {
+            Err(Error::VelocityLimit {
+                joint: j,
+                t,
+                value,
+                max: l.velocity[j],
+            })
+        } else {
+            Ok(())
+        }
+    };
+    for (i, (p, v)) in pos.iter().zip(vel).enumerate() {
+        for j in 0..DOF {
+            check_p(j, times[i], p[j])?;
+            check_v(j, times[i], v[j])?;
+        }
+    }
+    for i in 1..times.len() {
+        let (t0, h) = (times[i - 1], times[i] - times[i - 1]);
+        for j in 0..DOF {
+            let c = Cubic::new(h, pos[i - 1][j], vel[i - 1][j], pos[i][j], vel[i][j]);
+            for t in c.stationary(h).into_iter().flatten() {
+                check_p(j, t0 + t, c.p(t))?;
             }
-        };
-        let check_v = |j: usize, t: f64, value: f64| {
-            if value.abs() > vmax(j) {
-                Err(Error::VelocityLimit {
-                    joint: j,
-                    t,
-                    value,
-                    max: l.velocity[j],
-                })
-            } else {
-                Ok(())
+            if let Some(t) = c.inflection(h) {
+                check_v(j, t0 + t, c.v(t))?;
             }
-        };
-        for (i, (p, v)) in self.pos.iter().zip(&self.vel).enumerate() {
-            for j in 0..DOF {
-                check_p(j, self.times[i], p[j])?;
-                check_v(j, self.times[i], v[j])?;
+            for t in [0.0, h] {
+                let a = c.a(t);
+                if a.abs() > amax(j) {
+                    return Err(Error::AccelerationLimit {
+                        joint: j,
+                        t: t0 + t,
+                        value: a,
+                        max: l.acceleration[j],
+                    });
+                }
             }
         }
-        for i in 1..self.times.len() {
-            let (t0, h) = (self.times[i - 1], self.times[i] - self.times[i - 1]);
-            for j in 0..DOF {
-                let c = self.cubic(i - 1, j, h);
-                for t in c.stationary(h).into_iter().flatten() {
-                    check_p(j, t0 + t, c.p(t))?;
-                }
-                if let Some(t) = c.inflection(h) {
-                    check_v(j, t0 + t, c.v(t))?;
-                }
-                for t in [0.0, h] {
-                    let a = c.a(t);
-                    if a.abs() > amax(j) {
-                        return Err(Error::AccelerationLimit {
-                            joint: j,
-                            t: t0 + t,
-                            value: a,
-                            max: l.acceleration[j],
-                        });
-                    }
-                }
-            }
-        }
-        Ok(())
     }
+    Ok(())
+}
 
-    fn cubic(&self, seg: usize, j: usize, h: f64) -> Cubic {
-        Cubic::new(
-            h,
-            self.pos[seg][j],
-            self.vel[seg][j],
-            self.pos[seg + 1][j],
-            self.vel[seg + 1][j],
-        )
-    }
-
+impl Trajectory {
     /// Time of the last sample, s (0 for a single point).
     pub fn duration_s(&self) -> f64 {
-        self.times.last().copied().unwrap_or(0.0)
+        self.curve.end_time()
     }
 
     /// The first sample's positions, rad.
-    pub fn start(&self) -> &[f64; DOF] {
-        &self.pos[0]
+    pub fn start(&self) -> [f64; DOF] {
+        self.curve.start()
+    }
+
+    /// The curve, as the planners see it.
+    pub fn curve(&self) -> &Curve {
+        &self.curve
     }
 
     /// Positions and velocities at trajectory time `t` (s) into `q`, `qd`;
-    /// holds the first sample before it and the last after it. Allocates nothing.
+    /// holds the first sample before it and the last after it (NaN: the
+    /// first). Allocates nothing.
     pub fn sample(&self, t: f64, q: &mut [f64; DOF], qd: &mut [f64; DOF]) {
-        let n = self.times.len();
-        if n == 1 || t.is_nan() || t <= self.times[0] {
-            *q = self.pos[0];
-            *qd = [0.0; DOF];
-            return;
-        }
-        if t >= self.times[n - 1] {
-            *q = self.pos[n - 1];
-            *qd = [0.0; DOF];
-            return;
-        }
-        // The segment [times[k-1], times[k]) holding t.
-        let k = self.times.partition_point(|&x| x <= t).clamp(1, n - 1);
-        let (t0, h) = (self.times[k - 1], self.times[k] - self.times[k - 1]);
-        for j in 0..DOF {
-            let c = self.cubic(k - 1, j, h);
-            q[j] = c.p(t - t0);
-            qd[j] = c.v(t - t0);
-        }
+        let t = if t.is_nan() { f64::NEG_INFINITY } else { t };
+        (*q, *qd) = self.curve.sample(t);
     }
 }
 

@@ -59,6 +59,9 @@ struct Args {
     /// Largest setpoint change per command, as time at the velocity limit, s
     #[arg(long, default_value_t = 0.0075)]
     step_s: f64,
+    /// The arm's URDF, for the joint limits [default: the project's models/iiwa14.urdf, compiled in]
+    #[arg(long)]
+    urdf: Option<std::path::PathBuf>,
     /// Refuse trajectories within this of a joint's range ends, deg (drake-iiwa-driver clamps 1° inside)
     #[arg(long, default_value_t = 1.0)]
     position_margin_deg: f64,
@@ -86,7 +89,11 @@ fn main() -> anyhow::Result<()> {
         a.velocity_scale > 0.0 && a.velocity_scale <= 1.0,
         "--velocity-scale must be in (0, 1]"
     );
-    let limits = JointLimits::iiwa14()
+    let limits = match &a.urdf {
+        Some(p) => JointLimits::load(p).with_context(|| format!("--urdf {}", p.display()))?,
+        None => JointLimits::iiwa14(),
+    };
+    let limits = limits
         .with_velocity_scale(a.velocity_scale)
         .with_position_margin(a.position_margin_deg.to_radians());
     let arms = a
