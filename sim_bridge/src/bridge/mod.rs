@@ -16,3 +16,6 @@ pub mod translate;
 pub use self::core::{BridgeOptions, SimBridge, ARM_STATUS_PERIOD_S, CELL_STATE_PERIOD_S};
 pub use clock::{Pace, Pacer, Speed};
 pub use setup::{build, PieceSource, SetupError};
+
+#[cfg(test)]
+mod translate_tests;
