@@ -2,6 +2,7 @@
 //! and the drake-iiwa-driver emulation.
 
 mod bus;
+mod common;
 
 use std::sync::mpsc::Receiver;
 use std::time::Duration;
@@ -187,17 +188,7 @@ fn arms_driven_into_each_other_show_an_arm_arm_contact_naming_both_links() {
         .all(|c| c.kind != Contact::KIND_ARM_ARM));
     for name in ["left", "right"] {
         let arm = cell.arm(name).expect("arm");
-        let lean = |sign: f64| {
-            let mut q = arm.home;
-            q[1] = sign * 1.2;
-            q[3] = 0.0;
-            q
-        };
-        let toward = if arm.fk_tcp(&lean(1.0)).p.x.abs() < arm.fk_tcp(&lean(-1.0)).p.x.abs() {
-            lean(1.0)
-        } else {
-            lean(-1.0)
-        };
+        let toward = common::lean_towards_the_middle(arm);
         send(
             &lcm,
             &channels::arm_trajectory(name),

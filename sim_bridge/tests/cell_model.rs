@@ -275,17 +275,7 @@ fn arms_driven_into_each_other_show_an_arm_arm_contact_naming_links_of_both() {
     // Lean each arm towards the other (the sign of joint 2 that moves its TCP towards x = 0).
     for (k, name) in ["left", "right"].iter().enumerate() {
         let arm = cell.arm(name).expect("arm");
-        let lean = |sign: f64| {
-            let mut q = arm.home;
-            q[1] = sign * 1.2;
-            q[3] = 0.0;
-            q
-        };
-        let toward = if arm.fk_tcp(&lean(1.0)).p.x.abs() < arm.fk_tcp(&lean(-1.0)).p.x.abs() {
-            lean(1.0)
-        } else {
-            lean(-1.0)
-        };
+        let toward = common::lean_towards_the_middle(arm);
         let t = ArmTrajectory::smooth_move(&arm.home, &toward, 1.5, 31).expect("trajectory");
         s.execute(k, t, 0.0, k as i64).expect("accepted");
     }

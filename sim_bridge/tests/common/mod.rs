@@ -11,6 +11,22 @@ pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// An arm's home with joint 2 at ±1.2 rad and joint 4 straight, the sign that
+/// moves its TCP towards x = 0: the arm leans towards the other one.
+pub fn lean_towards_the_middle(arm: &tma_cell::Arm) -> [f64; 7] {
+    let lean = |sign: f64| {
+        let mut q = arm.home;
+        q[1] = sign * 1.2;
+        q[3] = 0.0;
+        q
+    };
+    if arm.fk_tcp(&lean(1.0)).p.x.abs() < arm.fk_tcp(&lean(-1.0)).p.x.abs() {
+        lean(1.0)
+    } else {
+        lean(-1.0)
+    }
+}
+
 /// Steps until the first arm–arm contact or simulated time `until`; the two
 /// body names of that contact, sorted.
 pub fn first_arm_arm_contact(s: &mut CellSim, until: f64) -> Option<[String; 2]> {

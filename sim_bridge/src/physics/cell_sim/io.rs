@@ -1,0 +1,124 @@
+//! What the bridge reads from and writes to a [`CellSim`] beyond trajectories:
+//! velocities, setpoints, torques, fingers, fixed position setpoints (a driver's
+//! command) and holding where the arm is.
+
+use super::super::status::GripperCommand;
+use super::super::{PhysicsError, Setpoint};
+use super::CellSim;
+
+impl CellSim {
+    /// Measured joint velocities of an arm into `out` (no allocation).
+    pub fn arm_velocities_into(&self, arm: usize, out: &mut [f64]) -> Result<(), PhysicsError> {
+        self.arm_checked(arm)?;
+        for (o, &i) in out.iter_mut().zip(&self.layout.arms[arm].dofs) {
+            *o = self.data.qvel()[i];
+        }
+        Ok(())
+    }
+
+    /// The servo's current position setpoint of an arm into `out` (no allocation).
+    pub fn arm_setpoint_into(&self, arm: usize, out: &mut [f64]) -> Result<(), PhysicsError> {
+        self.arm_checked(arm)?;
+        let rt = &self.arms[arm];
+        match &rt.running {
+            Some(r) => {
+                let mut sp = [Setpoint::default(); 16];
+                let n = rt.hold.len().min(16);
+                r.trajectory
+                    .sample_into(self.data.time() - r.start_time, &mut sp[..n]);
+                for (o, s) in out.iter_mut().zip(&sp[..n]) {
+                    *o = s.q;
+                }
+            }
+            None => {
+                for (o, &h) in out.iter_mut().zip(&rt.hold) {
+                    *o = h;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The last gripper command of an arm.
+    pub fn gripper_command(&self, arm: usize) -> Option<GripperCommand> {
+        self.arms.get(arm).map(|a| a.gripper)
+    }
+
+    /// Joint torques of an arm into `out`, N·m: what its servo applies (actuator
+    /// force plus the gravity and feed-forward terms), as of the last step.
+    pub fn arm_torques_into(&self, arm: usize, out: &mut [f64]) -> Result<(), PhysicsError> {
+        self.arm_checked(arm)?;
+        let (act, app) = (self.data.qfrc_actuator(), self.data.qfrc_applied());
+        for (o, &d) in out.iter_mut().zip(&self.layout.arms[arm].dofs) {
+            *o = act[d] + app[d];
+        }
+        Ok(())
+    }
+
+    /// Makes an arm servo to the fixed position `q` from the next step on
+    /// (drops any trajectory): a joint setpoint, as a driver applies it.
+    /// Refused when the length differs, a value is not finite or breaks a limit.
+    pub fn command_position(&mut self, arm: usize, q: &[f64]) -> Result<(), PhysicsError> {
+        self.joint_count_checked(arm, q.len())?;
+        let l = &self.layout.arms[arm];
+        for (j, (&v, &(min, max))) in q.iter().zip(&l.limits).enumerate() {
+            if !(v >= min && v <= max) {
+                return Err(PhysicsError::OutOfLimit {
+                    arm: l.name.clone(),
+                    joint: j,
+                    time: self.data.time(),
+                    value: v,
+                    min,
+                    max,
+                });
+            }
+        }
+        let rt = &mut self.arms[arm];
+        rt.hold.copy_from_slice(q);
+        rt.running = None;
+        Ok(())
+    }
+
+    /// Stops an arm where it is: it servos to its measured position from now on.
+    pub fn hold_here(&mut self, arm: usize) -> Result<(), PhysicsError> {
+        self.arm_checked(arm)?;
+        let rt = &mut self.arms[arm];
+        for (h, &i) in rt.hold.iter_mut().zip(&self.layout.arms[arm].qpos) {
+            *h = self.data.qpos()[i];
+        }
+        rt.running = None;
+        Ok(())
+    }
+
+    /// Finger openings of an arm's gripper into `out` (one per finger actuator):
+    /// 0 at the open end of its control range, 1 at the closed end. Returns how
+    /// many were written and the fastest finger's speed (joint units per s).
+    pub fn fingers_into(&self, arm: usize, out: &mut [f64]) -> Result<(usize, f64), PhysicsError> {
+        self.arm_checked(arm)?;
+        let (trn, qadr, dadr) = (
+            self.model.actuator_trnid(),
+            self.model.jnt_qposadr(),
+            self.model.jnt_dofadr(),
+        );
+        let mut speed: f64 = 0.0;
+        let mut n = 0;
+        for (o, &(a, open, closed)) in out.iter_mut().zip(&self.layout.arms[arm].fingers) {
+            let j = trn.get(2 * a).map_or(0, |&j| j.max(0) as usize);
+            let q = qadr
+                .get(j)
+                .map_or(0.0, |&i| self.data.qpos()[i.max(0) as usize]);
+            let v = dadr
+                .get(j)
+                .map_or(0.0, |&i| self.data.qvel()[i.max(0) as usize]);
+            let span = closed - open;
+            *o = if span != 0.0 {
+                ((q - open) / span).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            speed = speed.max(v.abs());
+            n += 1;
+        }
+        Ok((n, speed))
+    }
+}
