@@ -19,6 +19,12 @@ pub enum GmpError {
         /// Arms in the cell.
         arms: usize,
     },
+    /// A sequence names an arm the cell does not have.
+    #[error("the sequence names arm `{name}`, which the cell does not have")]
+    UnknownArmName {
+        /// The name.
+        name: String,
+    },
     /// The per-arm planner could not plan a motion.
     #[error("arm `{arm}`: cannot plan {motion}: {reason}")]
     Planning {

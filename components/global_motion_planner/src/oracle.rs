@@ -88,9 +88,8 @@ pub fn task_sequence(
             .arms
             .iter()
             .position(|a| a.name == plan.arm)
-            .ok_or(GmpError::UnknownArm {
-                index: seq.arms.len(),
-                arms: cell.arms.len(),
+            .ok_or_else(|| GmpError::UnknownArmName {
+                name: plan.arm.clone(),
             })?;
         for id in &plan.pieces {
             let p = pieces.get(id).ok_or_else(|| GmpError::Planning {
