@@ -244,12 +244,18 @@ fn the_iiwa_driver_emulation_publishes_status_and_follows_commands() {
         joint_torque: vec![],
     };
     send(&lcm, channels::IIWA_COMMAND, &cmd(&target));
+    let wall0 = std::time::Instant::now();
     let mut stamps = vec![first.utime];
     let early = wait_for(&mut lcm, &rx, TIMEOUT, |s| {
         stamps.push(s.utime);
         s.utime > first.utime + 200_000
     })
     .expect("statuses");
+    let wall = wall0.elapsed().as_secs_f64();
+    assert!(
+        wall > 0.15,
+        "--speed 1.0: 0.2 s of bridge time in {wall} s of wall time"
+    );
     assert!(
         max_abs_diff(&early.joint_position_measured, &q0) < 1e-3,
         "an early command moved the arms"

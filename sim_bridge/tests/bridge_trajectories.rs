@@ -59,10 +59,17 @@ fn a_trajectory_executes_with_progress_from_0_to_1_on_the_bridge_clock() {
         done.bridge_time_s
     );
     assert!(done.bridge_time_s >= planned_end - 1e-3 && done.bridge_time_s <= planned_end + 0.01);
+    // Idle at --speed max: the clock runs in real time, not as fast as it can.
+    let idle_from = std::time::Instant::now();
     let settled = wait_for(&mut lcm, &rx, TIMEOUT, |s| {
-        s.bridge_time_s > planned_end + 0.5
+        s.bridge_time_s > done.bridge_time_s + 0.5
     })
     .expect("status after the end");
+    let wall = idle_from.elapsed().as_secs_f64();
+    assert!(
+        wall > 0.35,
+        "0.5 s of idle bridge time in {wall} s of wall time"
+    );
     let err = max_abs_diff(&settled.position, &q1);
     println!("bus tracking: final joint error {err:.2e} rad");
     assert!(err < 2e-3, "{err} rad from the target");
