@@ -23,6 +23,10 @@ pub struct Args {
 fn all() -> Vec<Bench> {
     let mut v = Vec::new();
     v.extend(tma_bus::benches::benches());
+    v.extend(tma_cell::benches());
+    v.extend(tma_sim_bridge::benches());
+    v.extend(tma_motion_planner::benches());
+    v.extend(tma_global_motion_planner::benches());
     v
 }
 

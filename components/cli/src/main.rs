@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 mod bench;
 mod launch_cmd;
 mod model_cmd;
+mod render_cmd;
 mod spy;
 mod types;
 
@@ -26,6 +27,8 @@ enum Command {
     Model(model_cmd::ModelArgs),
     /// Print a seeded random scenario, or check a scenario file against the cell.
     Scenario(model_cmd::ScenarioArgs),
+    /// Render PNG frames of the cell (offscreen) for a scenario.
+    Render(render_cmd::Args),
     /// Run the project's benchmarks and print a table of medians.
     Bench(bench::Args),
     /// List every message type with its LCM fingerprint.
@@ -43,6 +46,7 @@ fn main() -> anyhow::Result<()> {
         Command::Launch(a) => launch_cmd::run(a),
         Command::Model(a) => model_cmd::run_model(a),
         Command::Scenario(a) => model_cmd::run_scenario(a),
+        Command::Render(a) => render_cmd::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Types => types::run(),
         Command::Spy(a) => spy::run(a),
