@@ -26,11 +26,14 @@ pub mod crbilp;
 pub mod enumerate;
 mod error;
 mod makespan;
+pub mod matrices;
 mod milp;
+pub mod node;
 mod planner;
 mod problem;
 mod routing;
 mod sequence;
+pub mod service;
 pub mod space;
 pub mod synthetic;
 
