@@ -9,7 +9,7 @@
 //! [`NO_TRANSFER_S`], so the optimum avoids it whenever any other order exists.
 
 use crate::error::PlanError;
-use crate::problem::{ArmInput, CostTable, PieceId, Problem, Reach};
+use crate::problem::{Arc, ArmInput, CostTable, PieceId, Problem, Reach};
 
 /// Cost of a place-to-pick transfer the motion planner found no motion for, s.
 pub const NO_TRANSFER_S: f64 = 1.0e4;
@@ -75,30 +75,15 @@ fn check_shape(m: &NodeMatrices, n: usize) -> Result<(), PlanError> {
 
 fn table(m: &[Vec<Option<f64>>], p: usize, missing_transfer: f64) -> CostTable {
     let at = |a: NodeSlot, b: NodeSlot| m[node_index(a)][node_index(b)];
-    CostTable {
-        home_to_pick: (0..p)
-            .map(|i| at(NodeSlot::Home, NodeSlot::Pick(i)).unwrap_or(f64::NAN))
-            .collect(),
-        pick_to_place: (0..p)
-            .map(|i| at(NodeSlot::Pick(i), NodeSlot::Place(i)).unwrap_or(f64::NAN))
-            .collect(),
-        place_to_pick: (0..p)
-            .map(|i| {
-                (0..p)
-                    .map(|j| {
-                        if i == j {
-                            0.0
-                        } else {
-                            at(NodeSlot::Place(i), NodeSlot::Pick(j)).unwrap_or(missing_transfer)
-                        }
-                    })
-                    .collect()
-            })
-            .collect(),
-        place_to_home: (0..p)
-            .map(|i| at(NodeSlot::Place(i), NodeSlot::Home).unwrap_or(f64::NAN))
-            .collect(),
-    }
+    CostTable::from_fn(p, |arc| match arc {
+        Arc::HomeToPick(i) => at(NodeSlot::Home, NodeSlot::Pick(i)).unwrap_or(f64::NAN),
+        Arc::PickToPlace(i) => at(NodeSlot::Pick(i), NodeSlot::Place(i)).unwrap_or(f64::NAN),
+        Arc::PlaceToPick(i, j) => {
+            at(NodeSlot::Place(i), NodeSlot::Pick(j)).unwrap_or(missing_transfer)
+        }
+        Arc::PlaceToHome(i) => at(NodeSlot::Place(i), NodeSlot::Home).unwrap_or(f64::NAN),
+        Arc::Idle => 0.0,
+    })
 }
 
 /// The planner's problem for `pieces` (ids in task order) and one matrix set per arm.
