@@ -21,6 +21,7 @@ mod bench;
 pub mod coordinated;
 pub mod error;
 pub mod hybrid;
+pub mod mp_planner;
 #[cfg(feature = "task-planner")]
 pub mod oracle;
 pub mod parallel;
@@ -42,6 +43,7 @@ pub use bench::benches;
 pub use coordinated::{coordinated, CoordinationOptions};
 pub use error::{GmpError, Result};
 pub use hybrid::{find_safe_point, hybrid, SafePoint, SafePointOptions};
+pub use mp_planner::{motion_for, MpPlanner};
 #[cfg(feature = "task-planner")]
 pub use oracle::{CachedPlanner, SequenceOracle};
 pub use parallel::{parallel, ParallelOptions};
