@@ -10,11 +10,11 @@
   <worldbody>
     <light name="top" pos="0 0 3" dir="0 0 -1" directional="true"/>
     <geom name="table" type="box" pos="0 0 -0.025" quat="1 0 0 0" size="0.9 0.6 0.025" rgba="0.55 0.45 0.35 1"/>
-    <site name="slot_red" type="box" pos="-0.1 0.4 0.0005" quat="1 0 0 0" size="0.025 0.025 0.0005" rgba="0.85 0.1 0.1 0.4"/>
-    <site name="slot_green" type="box" pos="0.1 0.4 0.0005" quat="1 0 0 0" size="0.025 0.025 0.0005" rgba="0.1 0.7 0.2 0.4"/>
-    <site name="slot_blue" type="box" pos="-0.1 -0.4 0.0005" quat="1 0 0 0" size="0.025 0.025 0.0005" rgba="0.1 0.3 0.85 0.4"/>
-    <site name="slot_yellow" type="box" pos="0.1 -0.4 0.0005" quat="1 0 0 0" size="0.025 0.025 0.0005" rgba="0.9 0.8 0.1 0.4"/>
-    <body name="left_link0" pos="-0.55 0 0" quat="1 0 0 0">
+    <site name="slot_red" type="box" pos="0 0.3 0.0005" quat="1 0 0 0" size="0.025 0.025 0.0005" rgba="0.85 0.1 0.1 0.4"/>
+    <site name="slot_green" type="box" pos="-0.35 0.4 0.0005" quat="1 0 0 0" size="0.025 0.025 0.0005" rgba="0.1 0.7 0.2 0.4"/>
+    <site name="slot_blue" type="box" pos="0 -0.3 0.0005" quat="1 0 0 0" size="0.025 0.025 0.0005" rgba="0.1 0.3 0.85 0.4"/>
+    <site name="slot_yellow" type="box" pos="0.35 -0.4 0.0005" quat="1 0 0 0" size="0.025 0.025 0.0005" rgba="0.9 0.8 0.1 0.4"/>
+    <body name="left_link0" pos="-0.7 0 0" quat="1 0 0 0">
       <inertial pos="-0.02 0 0.07" mass="5" diaginertia="0.05 0.06 0.03"/>
       <geom name="left_link0" type="capsule" fromto="-0.06 0 0.08 0 0 0.08" size="0.11" rgba="0.9 0.45 0.1 1"/>
       <body name="left_link1" pos="0 0 0.1575" quat="1 0 0 0">
@@ -73,7 +73,7 @@
         </body>
       </body>
     </body>
-    <body name="right_link0" pos="0.55 0 0" quat="0 0 0 1">
+    <body name="right_link0" pos="0.7 0 0" quat="0 0 0 1">
       <inertial pos="-0.02 0 0.07" mass="5" diaginertia="0.05 0.06 0.03"/>
       <geom name="right_link0" type="capsule" fromto="-0.06 0 0.08 0 0 0.08" size="0.11" rgba="0.9 0.45 0.1 1"/>
       <body name="right_link1" pos="0 0 0.1575" quat="1 0 0 0">
@@ -132,19 +132,19 @@
         </body>
       </body>
     </body>
-    <body name="piece_red" pos="-0.1 0.4 0.03" quat="1 0 0 0">
+    <body name="piece_red" pos="0 0.3 0.03" quat="1 0 0 0">
       <freejoint name="piece_red"/>
       <geom name="piece_red" type="box" size="0.025 0.025 0.03" mass="0.1" rgba="0.85 0.1 0.1 1"/>
     </body>
-    <body name="piece_green" pos="0.1 0.4 0.03" quat="1 0 0 0">
+    <body name="piece_green" pos="-0.35 0.4 0.03" quat="1 0 0 0">
       <freejoint name="piece_green"/>
       <geom name="piece_green" type="box" size="0.025 0.025 0.03" mass="0.1" rgba="0.1 0.7 0.2 1"/>
     </body>
-    <body name="piece_blue" pos="-0.1 -0.4 0.03" quat="1 0 0 0">
+    <body name="piece_blue" pos="0 -0.3 0.03" quat="1 0 0 0">
       <freejoint name="piece_blue"/>
       <geom name="piece_blue" type="box" size="0.025 0.025 0.03" mass="0.1" rgba="0.1 0.3 0.85 1"/>
     </body>
-    <body name="piece_yellow" pos="0.1 -0.4 0.03" quat="1 0 0 0">
+    <body name="piece_yellow" pos="0.35 -0.4 0.03" quat="1 0 0 0">
       <freejoint name="piece_yellow"/>
       <geom name="piece_yellow" type="box" size="0.025 0.025 0.03" mass="0.1" rgba="0.9 0.8 0.1 1"/>
     </body>

@@ -87,19 +87,20 @@ pub fn benches() -> Vec<Bench> {
         },
     ));
 
-    // A whole round of both arms (simple joint-interpolated rounds of a random
-    // configuration's first piece per arm), scanned completely.
-    let round = Scenario::random(&cell, DEFAULT_PIECES, 3)
-        .ok()
-        .and_then(|s| {
-            let rl = cell
-                .simple_round(&cell.arms[0], &s.pieces[0].pick, &s.pieces[0].place)
-                .ok()?;
-            let rr = cell
-                .simple_round(&cell.arms[1], &s.pieces[1].pick, &s.pieces[1].place)
-                .ok()?;
-            Some((rl, rr))
-        });
+    // A whole round of both arms (simple joint-interpolated rounds): the left
+    // arm's of a random configuration's first piece, the right arm's of its
+    // last, in the first seeded configuration where both arms can do theirs.
+    let round = (0..50).find_map(|seed| {
+        let s = Scenario::random(&cell, DEFAULT_PIECES, seed).ok()?;
+        let (first, last) = (s.pieces.first()?, s.pieces.last()?);
+        let rl = cell
+            .simple_round(&cell.arms[0], &first.pick, &first.place)
+            .ok()?;
+        let rr = cell
+            .simple_round(&cell.arms[1], &last.pick, &last.place)
+            .ok()?;
+        Some((rl, rr))
+    });
     if let Some((rl, rr)) = round {
         let opts = crate::trajectory_pair::PairCheckOptions {
             stop_at_first: false,

@@ -190,7 +190,7 @@ pub(crate) mod tests {
             panic!("arms missing")
         };
         let gap = (l.base.p - r.base.p).norm();
-        assert!((1.0..=1.3).contains(&gap), "bases {gap} m apart");
+        assert!((1.3..=1.5).contains(&gap), "bases {gap} m apart");
         assert!(
             l.base.x_axis().dot(&(r.base.p - l.base.p)) > 0.0,
             "left faces right"

@@ -136,8 +136,9 @@ mod tests {
                 arm.name
             );
         }
-        // Near the right base only the left arm reaches: the right one cannot
-        // fold its wrist that close to its shoulder.
+        // Towards the right end of the pick area only the right arm reaches:
+        // it is beyond the left arm's span (the very end, x = 0.3 m at y = 0,
+        // is too close to the right shoulder for either).
         let right_end = PlanarPose {
             x: 0.22,
             y: 0.0,
@@ -146,34 +147,33 @@ mod tests {
         let (Ok(l), Ok(r)) = (c.arm("left"), c.arm("right")) else {
             panic!("arms")
         };
-        let miss = c.reach_piece(r, &right_end, &r.home);
+        let miss = c.reach_piece(l, &right_end, &l.home);
         assert!(
             matches!(miss, Err(Unreachable::Ik(IkFailure::OutOfReach { .. }))),
             "{miss:?}"
         );
-        assert!(c.reach_piece(l, &right_end, &l.home).is_ok());
+        assert!(c.reach_piece(r, &right_end, &r.home).is_ok());
     }
 
     #[test]
-    fn every_slot_is_reachable_by_both_arms() {
+    fn centre_slots_are_shared_and_side_slots_belong_to_one_arm() {
         let c = cell();
-        for s in &c.config.slots {
-            for arm in &c.arms {
-                let p = PlanarPose {
-                    x: s.x,
-                    y: s.y,
-                    yaw: s.yaw,
-                };
-                let r = c.reach_piece(arm, &p, &arm.home);
-                assert!(
-                    r.is_ok(),
-                    "{} cannot reach slot {}: {}",
-                    arm.name,
-                    s.id,
-                    r.err().map(|e| e.to_string()).unwrap_or_default()
-                );
-            }
-        }
+        let reaches = |slot: &str| -> Vec<bool> {
+            let s = c.config.slots.iter().find(|s| s.id == slot).expect("slot");
+            let p = PlanarPose {
+                x: s.x,
+                y: s.y,
+                yaw: s.yaw,
+            };
+            c.arms
+                .iter()
+                .map(|arm| c.reach_piece(arm, &p, &arm.home).is_ok())
+                .collect()
+        };
+        assert_eq!(reaches("red"), [true, true]);
+        assert_eq!(reaches("blue"), [true, true]);
+        assert_eq!(reaches("green"), [true, false]);
+        assert_eq!(reaches("yellow"), [false, true]);
     }
 
     #[test]

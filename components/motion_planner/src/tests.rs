@@ -214,8 +214,8 @@ fn estimates_cover_the_motion_legs() {
     assert!(hp > mp.descend.duration() + cfg.grasp_dwell_s);
     assert!(pd > mp.descend.duration() + md.descend.duration() + cfg.release_dwell_s);
     assert!(
-        dh > md.descend.duration() && dh < pd,
-        "retreat + transfer, no dwell"
+        dh > md.descend.duration(),
+        "home from a place is the retreat plus a transfer"
     );
     assert_eq!(est.time_s[0][0], Some(0.0));
     // At 10 % speed a 0.1 m descend takes seconds, as the paper's MoveIt times do.

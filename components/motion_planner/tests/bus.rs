@@ -125,9 +125,10 @@ fn both_planners_answer_estimates_and_plans_on_the_bus() {
     let z = 0.03; // grasp height: table top + half the piece
     let nodes = vec![
         node(10, Node::KIND_HOME, pose(0.0, 0.0, 0.0, 0.0)),
-        node(11, Node::KIND_PICK, pose(0.0, 0.05, z, 0.3)),
-        node(12, Node::KIND_PLACE, pose(-0.1, 0.4, z, 0.0)),
-        node(13, Node::KIND_PLACE, pose(0.1, -0.4, z, 0.0)),
+        node(11, Node::KIND_PICK, pose(0.0, -0.05, z, 0.3)),
+        // The two slots both arms reach (red and blue of models/cell.toml).
+        node(12, Node::KIND_PLACE, pose(0.0, 0.3, z, 0.0)),
+        node(13, Node::KIND_PLACE, pose(0.0, -0.3, z, 0.0)),
     ];
     for (i, arm) in ["left", "right"].into_iter().enumerate() {
         let id = 100 + i as i64;

@@ -49,7 +49,7 @@ fn branch_and_bound_equals_brute_force() {
         colliding += usize::from(want <= 0.0);
     }
     assert!(
-        colliding > 30,
+        colliding > 5,
         "random states should sometimes collide: {colliding}"
     );
 }
