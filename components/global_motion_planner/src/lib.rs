@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 mod bench;
+pub mod cache;
 pub mod coordinated;
 pub mod error;
 pub mod hybrid;
@@ -40,12 +41,13 @@ pub mod task;
 pub mod verify;
 
 pub use bench::benches;
+pub use cache::CachedPlanner;
 pub use coordinated::{coordinated, CoordinationOptions};
 pub use error::{GmpError, Result};
 pub use hybrid::{find_safe_point, hybrid, SafePoint, SafePointOptions};
 pub use mp_planner::{motion_for, MpPlanner};
 #[cfg(feature = "task-planner")]
-pub use oracle::{CachedPlanner, SequenceOracle};
+pub use oracle::SequenceOracle;
 pub use parallel::{parallel, ParallelOptions};
 pub use plan::{
     ArmTimeline, ExecutionPlan, GripperAction, GripperEvent, PlanCheck, PlanSegment, Resolution,
