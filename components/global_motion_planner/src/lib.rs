@@ -18,11 +18,17 @@
 #![warn(missing_docs)]
 
 mod bench;
+pub mod bus_planner;
 pub mod cache;
 pub mod coordinated;
+pub mod dispatch;
 pub mod error;
+pub mod execution;
 pub mod hybrid;
+pub mod messages;
+pub mod monitor;
 pub mod mp_planner;
+pub mod node;
 #[cfg(feature = "task-planner")]
 pub mod oracle;
 pub mod parallel;
@@ -38,9 +44,11 @@ pub mod solo;
 pub mod strategy;
 pub mod summary;
 pub mod task;
+pub mod tasks;
 pub mod verify;
 
 pub use bench::benches;
+pub use bus_planner::BusPlanner;
 pub use cache::CachedPlanner;
 pub use coordinated::{coordinated, CoordinationOptions};
 pub use error::{GmpError, Result};

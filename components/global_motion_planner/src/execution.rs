@@ -1,0 +1,244 @@
+//! Executing a plan on the bridges over the bus: reads the bridge clock from
+//! `ARM_STATUS_<ARM>`, publishes `TMA_EXECUTION_PLAN`, sends the
+//! [`Dispatch`] (one trajectory per arm, gripper commands as the clock
+//! reaches them), follows it with a [`Monitor`] and reports
+//! `TMA_TASK_STATUS` progress (`STATE_EXECUTING`). On a failure each arm
+//! gets a hold at its measured position before the error is returned.
+
+use crate::dispatch::{hold, Dispatch, Dwells};
+use crate::messages::{execution_plan, status, Progress};
+use crate::monitor::{Failure, Monitor};
+use crate::plan::{ExecutionPlan, GripperAction};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::Receiver;
+use std::time::{Duration, Instant};
+use tma_bus::runtime::now_utime;
+use tma_bus::{BusError, Lcm, Received};
+use tma_lcmtypes::{channels, tma};
+
+/// How execution is run and watched.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExecOptions {
+    /// `ARM_STATUS_<ARM>` silent this long (wall) is a dead bridge.
+    pub bridge_timeout: Duration,
+    /// Largest joint distance from the plan at the same bridge time, rad.
+    pub tracking_tolerance_rad: f64,
+    /// Bridge time between dispatch and the plan's start, s.
+    pub lead_s: f64,
+    /// The motion planners' dwells (where the gripper commands go).
+    pub dwells: Dwells,
+    /// How often progress is published (wall).
+    pub progress_every: Duration,
+}
+
+impl Default for ExecOptions {
+    fn default() -> Self {
+        Self {
+            bridge_timeout: Duration::from_secs(2),
+            tracking_tolerance_rad: 0.1,
+            lead_s: 0.5,
+            dwells: Dwells::default(),
+            progress_every: Duration::from_millis(500),
+        }
+    }
+}
+
+/// The bus side of execution: the node's LCM and its status inboxes.
+pub struct Bridges<'a> {
+    /// The node's LCM instance.
+    pub lcm: &'a mut Lcm,
+    /// `ARM_STATUS_<ARM>` of the plan's arms.
+    pub arm_status: &'a Receiver<Received<tma::ArmStatus>>,
+    /// `GRIPPER_STATUS_<ARM>` of the plan's arms.
+    pub gripper_status: &'a Receiver<Received<tma::GripperStatus>>,
+    /// Set when the process is asked to stop.
+    pub stop: &'a AtomicBool,
+}
+
+/// How execution went.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Executed {
+    /// Bridge time of the plan's start, s (NaN when nothing was sent).
+    pub start_s: f64,
+    /// Bridge time from the start to the last arm's finish (or to the failure), s.
+    pub executed_s: f64,
+    /// Opens the grippers confirmed.
+    pub placed: usize,
+    /// Largest tracking error seen, rad.
+    pub worst_tracking_rad: f64,
+    /// Why it stopped early; `None` when every arm finished and every open was confirmed.
+    pub error: Option<String>,
+}
+
+/// The latest bridge time of every arm, waiting up to the timeout for a status of each.
+fn bridge_clock(
+    b: &mut Bridges,
+    arms: &[String],
+    timeout: Duration,
+) -> Result<Result<f64, Failure>, BusError> {
+    // Statuses queued while planning are old: drop them, then listen afresh.
+    b.lcm.handle_pending()?;
+    while b.arm_status.try_recv().is_ok() {}
+    let mut heard: Vec<Option<f64>> = vec![None; arms.len()];
+    let deadline = Instant::now() + timeout;
+    while heard.iter().any(Option::is_none) && Instant::now() < deadline {
+        b.lcm.handle_timeout(Duration::from_millis(10))?;
+        for r in b.arm_status.try_iter() {
+            if let Some(k) = arms.iter().position(|a| *a == r.msg.arm) {
+                heard[k] = Some(r.msg.bridge_time_s).filter(|t| t.is_finite());
+            }
+        }
+    }
+    Ok(match heard.iter().position(Option::is_none) {
+        Some(k) => Err(Failure::Silent {
+            arm: arms[k].clone(),
+            secs: timeout.as_secs_f64(),
+        }),
+        None => Ok(heard.iter().flatten().fold(f64::MIN, |m, t| m.max(*t))),
+    })
+}
+
+/// Executes `plan` of task `request_id` (see the module docs); `base` carries
+/// the planning time and piece count into the progress reports.
+pub fn execute(
+    b: &mut Bridges,
+    request_id: i64,
+    plan: &ExecutionPlan,
+    opts: &ExecOptions,
+    base: &Progress,
+) -> Result<Executed, BusError> {
+    let arms: Vec<String> = plan.arms.iter().map(|a| a.arm.clone()).collect();
+    let mut out = Executed {
+        start_s: f64::NAN,
+        executed_s: 0.0,
+        placed: 0,
+        worst_tracking_rad: 0.0,
+        error: None,
+    };
+    let now_s = match bridge_clock(b, &arms, opts.bridge_timeout)? {
+        Ok(t) => t,
+        Err(f) => {
+            out.error = Some(f.to_string());
+            return Ok(out);
+        }
+    };
+    let start_s = now_s + opts.lead_s;
+    out.start_s = start_s;
+    let first_id = now_utime();
+    let mut dispatch = Dispatch::new(plan, start_s, opts.dwells, first_id);
+    let ids = |open: bool| -> Vec<i64> {
+        dispatch
+            .gripper
+            .iter()
+            .filter(|g| !open || g.action == GripperAction::Open)
+            .map(|g| g.command_id)
+            .collect()
+    };
+    let mut monitor = Monitor::new(
+        &dispatch.arms,
+        start_s,
+        opts.tracking_tolerance_rad,
+        opts.bridge_timeout,
+        &ids(true),
+        &ids(false),
+        Instant::now(),
+    );
+    let opens = ids(true).len();
+    b.lcm.publish(
+        channels::EXECUTION_PLAN,
+        &execution_plan(request_id, plan, (start_s * 1e6).round() as i64),
+    )?;
+    for (channel, m) in dispatch.trajectories() {
+        b.lcm.publish(&channel, &m)?;
+    }
+    tracing::info!(
+        request_id,
+        start_s,
+        makespan_s = plan.makespan_s(),
+        "dispatched"
+    );
+    let mut last_report = Instant::now();
+    let mut finished_at: Option<Instant> = None;
+    let failure = loop {
+        b.lcm.handle_timeout(Duration::from_millis(2))?;
+        let now = Instant::now();
+        let mut failed = None;
+        for r in b.arm_status.try_iter() {
+            if let Err(f) = monitor.on_status(&r.msg, now) {
+                failed.get_or_insert(f);
+            }
+        }
+        for r in b.gripper_status.try_iter() {
+            if let Err(f) = monitor.on_gripper(&r.msg) {
+                failed.get_or_insert(f);
+            }
+        }
+        if let Some(f) = failed.or_else(|| monitor.check_silence(now).err()) {
+            break Some(f.to_string());
+        }
+        if let Some(t) = monitor.bridge_time() {
+            for (channel, cmd) in dispatch.due(t) {
+                b.lcm.publish(&channel, &cmd)?;
+            }
+            out.executed_s = (t - start_s).max(0.0);
+        }
+        out.placed = monitor.placed();
+        if let (Some(t), true) = (monitor.finished_s(), dispatch.all_sent()) {
+            out.executed_s = t;
+            if out.placed == opens {
+                break None;
+            }
+            let since = *finished_at.get_or_insert(now);
+            if now.duration_since(since) > opts.bridge_timeout {
+                break Some(format!(
+                    "the grippers confirmed {} of {opens} opens within {:.1} s of the end",
+                    out.placed,
+                    opts.bridge_timeout.as_secs_f64()
+                ));
+            }
+        }
+        if b.stop.load(Ordering::Relaxed) {
+            break Some("the global motion planner was asked to stop".into());
+        }
+        if now.duration_since(last_report) >= opts.progress_every {
+            last_report = now;
+            let p = Progress {
+                executed_s: out.executed_s,
+                pieces_placed: out.placed as i32,
+                ..base.clone()
+            };
+            let msg = format!(
+                "executing: {:.1} of {:.1} s planned, {} of {} pieces placed",
+                out.executed_s,
+                plan.makespan_s(),
+                out.placed,
+                base.pieces_total
+            );
+            let fraction = 0.4 + 0.6 * (out.executed_s / plan.makespan_s().max(1e-9)).min(1.0);
+            b.lcm.publish(
+                channels::TASK_STATUS,
+                &status(
+                    request_id,
+                    tma::TaskStatus::STATE_EXECUTING,
+                    fraction,
+                    &msg,
+                    "",
+                    &p,
+                    "",
+                ),
+            )?;
+        }
+    };
+    out.worst_tracking_rad = monitor.worst_rad;
+    if let Some(e) = failure {
+        for (k, (arm, q)) in monitor.positions().into_iter().enumerate() {
+            b.lcm.publish(
+                &channels::arm_trajectory(&arm),
+                &hold(&arm, first_id + 10_000 + k as i64, &q),
+            )?;
+        }
+        tracing::warn!(request_id, "execution stopped: {e}");
+        out.error = Some(e);
+    }
+    Ok(out)
+}

@@ -1,0 +1,88 @@
+//! `tma-global-motion-planner`: the GMP process on LCM (see
+//! `tma_global_motion_planner::node`): verifies CR-BILP candidates, plans the
+//! final sequence with the request's strategy, dispatches it to the bridges
+//! and monitors it.
+use anyhow::Context;
+use clap::Parser;
+use std::path::PathBuf;
+use std::time::Duration;
+use tma_bus::runtime::{CommonArgs, Component};
+use tma_cell::Cell;
+use tma_global_motion_planner::execution::ExecOptions;
+use tma_global_motion_planner::node::{run, NodeConfig};
+
+#[derive(Parser)]
+#[command(
+    name = "tma-global-motion-planner",
+    version,
+    about = "Global motion planner on LCM: collision verification, strategies, dispatch and monitoring"
+)]
+struct Args {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// Directory holding cell.toml and the URDF it names
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// The two arms coordinated, comma-separated: the cell file's two arms
+    #[arg(long, default_value = "left,right", value_delimiter = ',')]
+    arms: Vec<String>,
+    /// Seconds to wait for a motion planner's answer to one plan request
+    #[arg(long, default_value_t = 5.0)]
+    plan_timeout_s: f64,
+    /// Seconds (wall) of ARM_STATUS silence after which a bridge counts as gone
+    #[arg(long, default_value_t = 2.0)]
+    bridge_timeout_s: f64,
+    /// Largest joint distance from the plan at the same bridge time, rad
+    #[arg(long, default_value_t = 0.1)]
+    tracking_tolerance_rad: f64,
+}
+
+fn positive(name: &str, x: f64) -> anyhow::Result<f64> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        anyhow::bail!("--{name}: expected a positive number, got {x}")
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    let cell = Cell::load(&args.models)
+        .with_context(|| format!("loading the cell from {}", args.models.display()))?;
+    let names: Vec<&str> = cell.arms.iter().map(|a| a.name.as_str()).collect();
+    if args.arms.len() != 2 {
+        anyhow::bail!("--arms: expected two arms, got {}", args.arms.join(","));
+    }
+    for a in &args.arms {
+        if !names.contains(&a.as_str()) {
+            anyhow::bail!(
+                "--arms: `{a}` is not an arm of the cell (it has {})",
+                names.join(", ")
+            );
+        }
+    }
+    if names.len() != 2 {
+        anyhow::bail!(
+            "the cell has {} arms ({}); the global motion planner coordinates two",
+            names.len(),
+            names.join(", ")
+        );
+    }
+    let config = NodeConfig {
+        plan_timeout: Duration::from_secs_f64(positive("plan-timeout-s", args.plan_timeout_s)?),
+        exec: ExecOptions {
+            bridge_timeout: Duration::from_secs_f64(positive(
+                "bridge-timeout-s",
+                args.bridge_timeout_s,
+            )?),
+            tracking_tolerance_rad: positive(
+                "tracking-tolerance-rad",
+                args.tracking_tolerance_rad,
+            )?,
+            ..ExecOptions::default()
+        },
+    };
+    let mut comp = Component::start(&args.common, "tma-global-motion-planner")?;
+    run(&mut comp, &cell, &config)?;
+    Ok(())
+}

@@ -1,0 +1,224 @@
+//! What the GMP process publishes, built from the library's results with no
+//! I/O: [`feedback`] (`TMA_SEQUENCE_FEEDBACK` from a [`Verdict`]),
+//! [`execution_plan`] (`TMA_EXECUTION_PLAN`) and [`status`]
+//! (`TMA_TASK_STATUS`).
+
+use crate::error::Result;
+use crate::plan::{ExecutionPlan, GripperAction, Strategy};
+use crate::rounds::Motion;
+use crate::verify::Verdict;
+use tma_bus::runtime::now_utime;
+use tma_lcmtypes::tma;
+use tma_motion_planner::service::trajectory_to_msg;
+
+/// The feedback on candidate `iteration` of `request_id`: the verdict, or
+/// `error` when verification could not run.
+pub fn feedback(
+    request_id: i64,
+    iteration: i32,
+    verdict: &Result<Verdict>,
+    check_ms: f64,
+) -> tma::SequenceFeedback {
+    let mut fb = tma::SequenceFeedback {
+        utime: now_utime(),
+        request_id,
+        iteration,
+        round: -1,
+        check_ms,
+        ..Default::default()
+    };
+    match verdict {
+        Err(e) => fb.error = e.to_string(),
+        Ok(Verdict::Free { closest_m }) => {
+            fb.collision_free = true;
+            fb.min_distance_m = *closest_m;
+        }
+        Ok(Verdict::Collision(c)) => {
+            fb.round = c.round as i32;
+            (fb.arm_a, fb.arm_b) = c.arms.clone();
+            (fb.link_a, fb.link_b) = c.links.clone();
+            fb.time_s = c.time_s;
+            fb.min_distance_m = c.min_distance_m.max(0.0);
+        }
+    }
+    fb
+}
+
+/// A task-request error as feedback (the request is unknown or its sequence bad).
+pub fn feedback_error(request_id: i64, iteration: i32, error: &str) -> tma::SequenceFeedback {
+    tma::SequenceFeedback {
+        utime: now_utime(),
+        request_id,
+        iteration,
+        round: -1,
+        error: error.to_string(),
+        ..Default::default()
+    }
+}
+
+/// The wire value of a strategy (`task_request_t.STRATEGY_*`).
+pub fn strategy_code(s: Strategy) -> i8 {
+    match s {
+        Strategy::Sequential => tma::ExecutionPlan::STRATEGY_SEQUENTIAL,
+        Strategy::Hybrid => tma::ExecutionPlan::STRATEGY_HYBRID,
+        Strategy::Parallel => tma::ExecutionPlan::STRATEGY_PARALLEL,
+        Strategy::Coordinated => tma::ExecutionPlan::STRATEGY_COORDINATED,
+    }
+}
+
+/// The plan as `TMA_EXECUTION_PLAN`: every segment (waits as `KIND_WAIT`
+/// without a trajectory) and gripper event of both arms, sorted by start.
+/// `round` is the arm's piece index (opens before the step). `start_utime`
+/// is on the bridge clock (as the dispatched trajectories'), 0 when not executed.
+pub fn execution_plan(
+    request_id: i64,
+    plan: &ExecutionPlan,
+    start_utime: i64,
+) -> tma::ExecutionPlan {
+    let mut steps = Vec::new();
+    for arm in &plan.arms {
+        let round = |t: f64| {
+            let opens = arm
+                .gripper
+                .iter()
+                .filter(|e| e.action == GripperAction::Open && e.time_s < t - 1e-9);
+            (opens.count() as i32)
+                .min(arm.gripper.len() as i32 / 2 - 1)
+                .max(0)
+        };
+        for s in &arm.segments {
+            let (kind, piece_id) = match &s.motion {
+                Motion::Wait { .. } => (tma::ExecutionStep::KIND_WAIT, -1),
+                Motion::ToPick { piece } | Motion::ToPlace { piece } => {
+                    (tma::ExecutionStep::KIND_TRAJECTORY, *piece as i32)
+                }
+                _ => (tma::ExecutionStep::KIND_TRAJECTORY, -1),
+            };
+            let trajectory = if kind == tma::ExecutionStep::KIND_TRAJECTORY {
+                trajectory_to_msg(&s.trajectory, &arm.arm)
+            } else {
+                tma::JointTrajectory {
+                    arm: arm.arm.clone(),
+                    num_joints: 7,
+                    ..Default::default()
+                }
+            };
+            steps.push(tma::ExecutionStep {
+                arm: arm.arm.clone(),
+                kind,
+                start_s: s.start_s,
+                duration_s: s.trajectory.duration(),
+                piece_id,
+                round: round(s.start_s),
+                trajectory,
+            });
+        }
+        for e in &arm.gripper {
+            steps.push(tma::ExecutionStep {
+                arm: arm.arm.clone(),
+                kind: match e.action {
+                    GripperAction::Close => tma::ExecutionStep::KIND_GRIPPER_CLOSE,
+                    GripperAction::Open => tma::ExecutionStep::KIND_GRIPPER_OPEN,
+                },
+                start_s: e.time_s,
+                duration_s: 0.0,
+                piece_id: e.piece as i32,
+                round: round(e.time_s),
+                trajectory: tma::JointTrajectory {
+                    arm: arm.arm.clone(),
+                    num_joints: 7,
+                    ..Default::default()
+                },
+            });
+        }
+    }
+    steps.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+    tma::ExecutionPlan {
+        utime: now_utime(),
+        request_id,
+        strategy: strategy_code(plan.strategy),
+        start_utime,
+        makespan_s: plan.makespan_s(),
+        num_steps: steps.len() as i32,
+        steps,
+    }
+}
+
+/// Progress of a task as the GMP reports it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Progress {
+    /// Planning so far, ms.
+    pub planning_ms: f64,
+    /// Executed so far, s of the bridge clock.
+    pub executed_s: f64,
+    /// Opens confirmed by the grippers.
+    pub pieces_placed: i32,
+    /// Pieces of the task.
+    pub pieces_total: i32,
+}
+
+/// A `TMA_TASK_STATUS` of the GMP.
+pub fn status(
+    request_id: i64,
+    state: i8,
+    progress: f64,
+    message: &str,
+    error: &str,
+    p: &Progress,
+    result_json: &str,
+) -> tma::TaskStatus {
+    tma::TaskStatus {
+        utime: now_utime(),
+        request_id,
+        state,
+        progress,
+        message: message.to_string(),
+        error: error.to_string(),
+        planning_ms: p.planning_ms,
+        executed_s: p.executed_s,
+        pieces_placed: p.pieces_placed,
+        pieces_total: p.pieces_total,
+        result_json: result_json.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::GmpError;
+    use crate::verify::PredictedCollision;
+
+    #[test]
+    fn feedback_carries_the_first_collision_or_the_error() {
+        let hit = Verdict::Collision(PredictedCollision {
+            round: 1,
+            arms: ("left".into(), "right".into()),
+            time_s: 2.5,
+            min_distance_m: -0.03,
+            links: ("link4".into(), "carried_piece".into()),
+        });
+        let fb = feedback(7, 3, &Ok(hit), 1.5);
+        assert_eq!((fb.request_id, fb.iteration, fb.round), (7, 3, 1));
+        assert!(!fb.collision_free && fb.error.is_empty());
+        assert_eq!(
+            (fb.arm_a.as_str(), fb.link_b.as_str()),
+            ("left", "carried_piece")
+        );
+        assert_eq!((fb.time_s, fb.min_distance_m, fb.check_ms), (2.5, 0.0, 1.5));
+
+        let fb = feedback(7, 4, &Ok(Verdict::Free { closest_m: 0.2 }), 1.0);
+        assert!(fb.collision_free && fb.round == -1 && fb.min_distance_m == 0.2);
+
+        let e = GmpError::Planning {
+            arm: "left".into(),
+            motion: "the motion home".into(),
+            reason: "motion planner of arm left did not answer".into(),
+        };
+        let fb = feedback(7, 5, &Err(e), 0.0);
+        assert!(
+            !fb.collision_free && fb.error.contains("did not answer"),
+            "{}",
+            fb.error
+        );
+    }
+}
