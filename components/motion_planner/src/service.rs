@@ -15,7 +15,7 @@
 
 use crate::error::PlanError;
 use crate::planner::{Motion, MotionPlanner, NodeKind, NodeSpec};
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 use std::collections::HashSet;
 use std::time::Instant;
 use tma_bus::runtime::now_utime;
@@ -75,9 +75,11 @@ pub fn frame_from_pose(p: &tma::Pose, field: &str) -> Result<Frame, PlanError> {
     Ok(Frame::new(r, Vector3::from(p.position)))
 }
 
-/// A message pose from a world frame.
+/// A message pose from a world frame. (Shepperd's closed form: the
+/// iterative `UnitQuaternion::from_matrix` can miss half-turns such as the
+/// top-down grasps, `Rz(yaw)·Rx(π)`.)
 pub fn pose_from_frame(f: &Frame) -> tma::Pose {
-    let q = UnitQuaternion::from_matrix(&f.r);
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(f.r));
     tma::Pose {
         position: [f.p.x, f.p.y, f.p.z],
         quaternion: [q.w, q.i, q.j, q.k],

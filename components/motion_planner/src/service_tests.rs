@@ -261,9 +261,13 @@ fn malformed_plan_requests_name_the_field() {
 
 #[test]
 fn poses_round_trip_through_messages() {
-    let f = cell().grasp_pose(0.1, -0.2, 2.5);
-    let back = frame_from_pose(&pose_from_frame(&f), "p").map_err(|e| e.to_string());
-    let Ok(back) = back else { panic!("{back:?}") };
-    let (dp, da) = back.error_to(&f);
-    assert!(dp < 1e-15 && da < 1e-12);
+    // Top-down grasps are half-turns; every yaw must survive the quaternion.
+    for i in 0..720 {
+        let yaw = -std::f64::consts::PI + i as f64 * 0.00873;
+        let f = cell().grasp_pose(0.1, -0.2, yaw);
+        let back = frame_from_pose(&pose_from_frame(&f), "p").map_err(|e| e.to_string());
+        let Ok(back) = back else { panic!("{back:?}") };
+        let (dp, da) = back.error_to(&f);
+        assert!(dp < 1e-15 && da < 1e-12, "yaw {yaw}: {da} rad off");
+    }
 }
