@@ -1,0 +1,327 @@
+//! The global motion planner as a process, each test on its own udpm URL:
+//! * TP + GMP + both MPs: CR-BILP iterates over `TMA_SEQUENCE` /
+//!   `TMA_SEQUENCE_FEEDBACK` through every colliding candidate to the
+//!   fallback, which the hybrid strategy plans collision-free; a task whose
+//!   R-BILP sequence is free is FINAL after one candidate (plan only); then,
+//!   with no bridge running, an executed task fails naming the silent
+//!   `ARM_STATUS` channel.
+//! * The whole chain with the MuJoCo sim bridge: R-BILP + hybrid executed,
+//!   every piece placed, no arm–arm contact in `CELL_STATE`.
+
+use std::time::{Duration, Instant};
+use tma_cell::scenario::Scenario;
+use tma_cell::Cell;
+use tma_integration_tests::{unique_url, Processes, Recorder};
+use tma_lcmtypes::{channels, tma, Message};
+use tma_motion_planner::service::pose_from_frame;
+
+const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
+
+/// A seed whose every balanced sequence collides under simultaneous
+/// execution (12 feasible; CR-BILP tries them all, asserted below).
+const SEED: u64 = 3;
+/// A seed whose R-BILP sequence without the load balance (one arm does
+/// three pieces) is collision-free at once.
+const FREE_SEED: u64 = 6;
+
+/// A 4-piece task of the seeded scenario, the pieces numbered 1.. in scenario
+/// order (as `tma-sim-bridge --seed` numbers them).
+fn task(
+    request_id: i64,
+    algorithm: i8,
+    plan_only: bool,
+    seed: u64,
+    balance: i8,
+) -> tma::TaskRequest {
+    let cell = Cell::load(MODELS).expect("the committed cell loads");
+    let sc = Scenario::random(&cell, 4, seed).expect("seeded scenario");
+    let pieces: Vec<tma::Piece> = sc
+        .pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| tma::Piece {
+            id: i as i32 + 1,
+            name: p.id.clone(),
+            pick: pose_from_frame(&cell.grasp_pose(p.pick.x, p.pick.y, p.pick.yaw)),
+            place: pose_from_frame(&cell.grasp_pose(p.place.x, p.place.y, p.place.yaw)),
+        })
+        .collect();
+    tma::TaskRequest {
+        request_id,
+        algorithm,
+        strategy: tma::TaskRequest::STRATEGY_HYBRID,
+        plan_only,
+        balance,
+        max_iterations: 60,
+        num_pieces: pieces.len() as i32,
+        pieces,
+        ..Default::default()
+    }
+}
+
+/// The planners (both MPs, TP, GMP) on `procs`' URL, ready.
+fn planners(procs: &mut Processes, bus: &Recorder) {
+    for arm in ["left", "right"] {
+        procs.spawn(
+            &format!("mp_{arm}"),
+            "tma-motion-planner",
+            &["--arm", arm, "--models", MODELS],
+        );
+    }
+    procs.spawn("tp", "tma-task-planner", &["--feedback-timeout-s", "30"]);
+    procs.spawn(
+        "gmp",
+        "tma-global-motion-planner",
+        &["--models", MODELS, "--bridge-timeout-s", "2"],
+    );
+    for (name, label) in [
+        ("tma-task-planner", "tp"),
+        ("tma-global-motion-planner", "gmp"),
+    ] {
+        assert!(
+            bus.wait_heartbeat(name, Some("ready"), Duration::from_secs(30)),
+            "{name} not ready: {}",
+            procs.stderr_of(label)
+        );
+    }
+}
+
+/// The GMP's final status of `id` (DONE or FAILED).
+fn outcome(bus: &Recorder, procs: &Processes, id: i64, timeout: Duration) -> tma::TaskStatus {
+    bus.wait_for::<tma::TaskStatus>(channels::TASK_STATUS, timeout, |s| {
+        s.request_id == id
+            && (s.state == tma::TaskStatus::STATE_DONE || s.state == tma::TaskStatus::STATE_FAILED)
+    })
+    .unwrap_or_else(|| {
+        panic!(
+            "no outcome for task {id}: {:?}\nTP: {}\nGMP: {}",
+            bus.decoded::<tma::TaskStatus>(channels::TASK_STATUS),
+            procs.stderr_of("tp"),
+            procs.stderr_of("gmp")
+        )
+    })
+}
+
+#[test]
+fn cr_bilp_iterates_with_the_gmp_to_a_collision_free_sequence() {
+    let url = unique_url();
+    let bus = Recorder::start(&url);
+    let mut procs = Processes::new("gmp_cr_bilp", &url);
+    planners(&mut procs, &bus);
+
+    bus.publish(
+        channels::TASK_REQUEST,
+        &task(
+            1,
+            tma::TaskRequest::ALGORITHM_CR_BILP,
+            true,
+            SEED,
+            tma::TaskRequest::BALANCE_AUTO,
+        ),
+    );
+    let done = outcome(&bus, &procs, 1, Duration::from_secs(45));
+    assert_eq!(done.state, tma::TaskStatus::STATE_DONE, "{}", done.error);
+    let candidates: Vec<tma::Sequence> = bus
+        .decoded::<tma::Sequence>(channels::SEQUENCE)
+        .into_iter()
+        .filter(|s| s.request_id == 1 && s.kind == tma::Sequence::KIND_CANDIDATE)
+        .collect();
+    let feedback: Vec<tma::SequenceFeedback> = bus
+        .decoded::<tma::SequenceFeedback>(channels::SEQUENCE_FEEDBACK)
+        .into_iter()
+        .filter(|f| f.request_id == 1)
+        .collect();
+    for f in &feedback {
+        eprintln!(
+            "iteration {}: free {} round {} {}/{} check {:.1} ms {}",
+            f.iteration, f.collision_free, f.round, f.link_a, f.link_b, f.check_ms, f.error
+        );
+    }
+    assert!(candidates.len() > 1, "{} candidates", candidates.len());
+    assert_eq!(feedback.len(), candidates.len());
+    for (c, f) in candidates.iter().zip(&feedback) {
+        assert_eq!(c.iteration, f.iteration);
+        assert!(f.error.is_empty(), "{}", f.error);
+        assert!(!f.collision_free && f.round >= 0 && !f.link_a.is_empty() && !f.arm_b.is_empty());
+    }
+    let fin = bus
+        .decoded::<tma::Sequence>(channels::SEQUENCE)
+        .into_iter()
+        .find(|s| s.request_id == 1 && s.kind != tma::Sequence::KIND_CANDIDATE)
+        .expect("the final sequence");
+    assert_eq!(
+        fin.kind,
+        tma::Sequence::KIND_FINAL_COLLIDING,
+        "every balanced sequence collides"
+    );
+    let plan = bus
+        .decoded::<tma::ExecutionPlan>(channels::EXECUTION_PLAN)
+        .into_iter()
+        .find(|p| p.request_id == 1)
+        .expect("the execution plan");
+    eprintln!(
+        "TMA_EXECUTION_PLAN: {} steps, {} bytes, makespan {:.2} s",
+        plan.num_steps,
+        plan.encode().unwrap().len(),
+        plan.makespan_s
+    );
+    assert!(plan.steps.windows(2).all(|w| w[0].start_s <= w[1].start_s));
+    let json: serde_json::Value = serde_json::from_str(&done.result_json).expect("result JSON");
+    assert_eq!(json["strategy"], "hybrid");
+    assert!(
+        json["predicted_collisions"]
+            .as_array()
+            .is_some_and(|c| !c.is_empty()),
+        "hybrid resolved the fallback's collisions"
+    );
+    assert_eq!(json["executed"], false);
+
+    // Without the balance, R-BILP's own sequence is collision-free: one candidate, FINAL.
+    bus.publish(
+        channels::TASK_REQUEST,
+        &task(
+            3,
+            tma::TaskRequest::ALGORITHM_CR_BILP,
+            true,
+            FREE_SEED,
+            tma::TaskRequest::BALANCE_OFF,
+        ),
+    );
+    let done = outcome(&bus, &procs, 3, Duration::from_secs(30));
+    assert_eq!(done.state, tma::TaskStatus::STATE_DONE, "{}", done.error);
+    let fb: Vec<tma::SequenceFeedback> = bus
+        .decoded::<tma::SequenceFeedback>(channels::SEQUENCE_FEEDBACK)
+        .into_iter()
+        .filter(|f| f.request_id == 3)
+        .collect();
+    assert!(
+        fb.len() == 1 && fb[0].collision_free && fb[0].round == -1,
+        "{fb:?}"
+    );
+    let fin = bus
+        .decoded::<tma::Sequence>(channels::SEQUENCE)
+        .into_iter()
+        .find(|s| s.request_id == 3 && s.kind != tma::Sequence::KIND_CANDIDATE)
+        .expect("the final sequence");
+    assert_eq!(fin.kind, tma::Sequence::KIND_FINAL);
+    let json: serde_json::Value = serde_json::from_str(&done.result_json).expect("result JSON");
+    assert_eq!(
+        json["predicted_collisions"].as_array().map(Vec::len),
+        Some(0)
+    );
+
+    // Executed, but no bridge: a clear error within a few seconds of the plan.
+    bus.publish(
+        channels::TASK_REQUEST,
+        &task(
+            2,
+            tma::TaskRequest::ALGORITHM_R_BILP,
+            false,
+            SEED,
+            tma::TaskRequest::BALANCE_AUTO,
+        ),
+    );
+    let planning = bus
+        .wait_for::<tma::TaskStatus>(channels::TASK_STATUS, Duration::from_secs(30), |s| {
+            s.request_id == 2 && s.state == tma::TaskStatus::STATE_PLANNING
+        })
+        .expect("planning status");
+    let _ = planning;
+    let began = Instant::now();
+    let failed = outcome(&bus, &procs, 2, Duration::from_secs(30));
+    assert_eq!(failed.state, tma::TaskStatus::STATE_FAILED);
+    assert!(
+        failed.error.contains("no ARM_STATUS_LEFT for 2.0 s")
+            || failed.error.contains("no ARM_STATUS_RIGHT for 2.0 s"),
+        "{}",
+        failed.error
+    );
+    assert!(began.elapsed() < Duration::from_secs(15));
+    assert!(procs.is_running("gmp"), "{}", procs.stderr_of("gmp"));
+}
+
+#[test]
+fn the_whole_chain_executes_a_hybrid_plan_in_mujoco() {
+    let url = unique_url();
+    let bus = Recorder::start(&url);
+    let mut procs = Processes::new("gmp_sim", &url);
+    let seed = SEED.to_string();
+    procs.spawn(
+        "sim",
+        "tma-sim-bridge",
+        &["--speed", "max", "--seed", &seed, "--models", MODELS],
+    );
+    planners(&mut procs, &bus);
+    assert!(
+        bus.wait_heartbeat("tma-sim-bridge", Some("running"), Duration::from_secs(30)),
+        "{}",
+        procs.stderr_of("sim")
+    );
+
+    bus.publish(
+        channels::TASK_REQUEST,
+        &task(
+            7,
+            tma::TaskRequest::ALGORITHM_R_BILP,
+            false,
+            SEED,
+            tma::TaskRequest::BALANCE_AUTO,
+        ),
+    );
+    let done = outcome(&bus, &procs, 7, Duration::from_secs(55));
+    let json: serde_json::Value = serde_json::from_str(&done.result_json).unwrap_or_default();
+    eprintln!(
+        "planned {} s, executed {} s, planning {} ms, tracking ≤ {} rad, {} predicted collisions",
+        json["planned_makespan_s"],
+        json["executed_s"],
+        json["planning_ms"],
+        json["max_tracking_error_rad"],
+        json["predicted_collisions"].as_array().map_or(0, Vec::len)
+    );
+    assert_eq!(
+        done.state,
+        tma::TaskStatus::STATE_DONE,
+        "{}\n{}",
+        done.error,
+        procs.stderr_of("gmp")
+    );
+    assert_eq!((done.pieces_placed, done.pieces_total), (4, 4));
+    let planned = json["planned_makespan_s"]
+        .as_f64()
+        .expect("planned makespan");
+    assert!(
+        (done.executed_s - planned).abs() < 0.1,
+        "{} vs {planned}",
+        done.executed_s
+    );
+    let executing = bus
+        .decoded::<tma::TaskStatus>(channels::TASK_STATUS)
+        .into_iter()
+        .filter(|s| s.request_id == 7 && s.state == tma::TaskStatus::STATE_EXECUTING)
+        .count();
+    assert!(executing > 0, "progress while executing");
+    let cells = bus.decoded::<tma::CellState>(channels::CELL_STATE);
+    assert!(!cells.is_empty());
+    let arm_arm: Vec<&tma::Contact> = cells
+        .iter()
+        .flat_map(|c| &c.contacts)
+        .filter(|c| c.kind == tma::Contact::KIND_ARM_ARM)
+        .collect();
+    assert!(
+        arm_arm.is_empty(),
+        "arm-arm contacts: {:?}",
+        arm_arm.first()
+    );
+    for arm in ["left", "right"] {
+        let t = bus
+            .decoded::<tma::JointTrajectory>(&channels::arm_trajectory(arm))
+            .into_iter()
+            .next()
+            .expect("a trajectory per arm");
+        eprintln!(
+            "ARM_TRAJECTORY_{arm}: {} points, {} bytes",
+            t.num_points,
+            t.encode().unwrap().len()
+        );
+    }
+}
