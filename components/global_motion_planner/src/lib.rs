@@ -15,6 +15,16 @@
 //! * [`PlanSummary`] is the JSON `tma plan --strategy …` prints.
 //! * [`scenario::random_sequence`] makes seeded random tasks; [`benches`]
 //!   registers the crate's benchmarks.
+//!
+//! # The process (`tma-global-motion-planner`)
+//! * [`node::run`]: tasks from `TMA_TASK_REQUEST` ([`tasks`]), CR-BILP
+//!   candidates answered on `TMA_SEQUENCE_FEEDBACK` ([`messages`]), final
+//!   sequences planned, published and executed ([`execution`]).
+//! * [`BusPlanner`]: the motion planner processes as an [`ArmPlanner`]
+//!   (`TMA_PLAN_REQUEST_<ARM>` → `TMA_PLAN_<ARM>`), behind a [`CachedPlanner`].
+//! * [`dispatch::Dispatch`]: one trajectory per arm for its whole timeline,
+//!   same start on the bridge clock, gripper commands inside the dwells;
+//!   [`monitor::Monitor`]: silent bridge, refusal, tracking error, gripper fault.
 #![warn(missing_docs)]
 
 mod bench;
