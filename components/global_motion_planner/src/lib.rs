@@ -15,13 +15,30 @@
 //! * [`PlanSummary`] is the JSON `tma plan --strategy …` prints.
 //! * [`scenario::random_sequence`] makes seeded random tasks; [`benches`]
 //!   registers the crate's benchmarks.
+//!
+//! # The process (`tma-global-motion-planner`)
+//! * [`node::run`]: tasks from `TMA_TASK_REQUEST` ([`tasks`]), CR-BILP
+//!   candidates answered on `TMA_SEQUENCE_FEEDBACK` ([`messages`]), final
+//!   sequences planned, published and executed ([`execution`]).
+//! * [`BusPlanner`]: the motion planner processes as an [`ArmPlanner`]
+//!   (`TMA_PLAN_REQUEST_<ARM>` → `TMA_PLAN_<ARM>`), behind a [`CachedPlanner`].
+//! * [`dispatch::Dispatch`]: one trajectory per arm for its whole timeline,
+//!   same start on the bridge clock, gripper commands inside the dwells;
+//!   [`monitor::Monitor`]: silent bridge, refusal, tracking error, gripper fault.
 #![warn(missing_docs)]
 
 mod bench;
+pub mod bus_planner;
+pub mod cache;
 pub mod coordinated;
+pub mod dispatch;
 pub mod error;
+pub mod execution;
 pub mod hybrid;
+pub mod messages;
+pub mod monitor;
 pub mod mp_planner;
+pub mod node;
 #[cfg(feature = "task-planner")]
 pub mod oracle;
 pub mod parallel;
@@ -37,15 +54,18 @@ pub mod solo;
 pub mod strategy;
 pub mod summary;
 pub mod task;
+pub mod tasks;
 pub mod verify;
 
 pub use bench::benches;
+pub use bus_planner::BusPlanner;
+pub use cache::CachedPlanner;
 pub use coordinated::{coordinated, CoordinationOptions};
 pub use error::{GmpError, Result};
 pub use hybrid::{find_safe_point, hybrid, SafePoint, SafePointOptions};
 pub use mp_planner::{motion_for, MpPlanner};
 #[cfg(feature = "task-planner")]
-pub use oracle::{CachedPlanner, SequenceOracle};
+pub use oracle::SequenceOracle;
 pub use parallel::{parallel, ParallelOptions};
 pub use plan::{
     ArmTimeline, ExecutionPlan, GripperAction, GripperEvent, PlanCheck, PlanSegment, Resolution,
