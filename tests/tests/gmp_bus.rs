@@ -1,10 +1,10 @@
 //! The global motion planner as a process, each test on its own udpm URL:
 //! * TP + GMP + both MPs: CR-BILP iterates over `TMA_SEQUENCE` /
-//!   `TMA_SEQUENCE_FEEDBACK` through every colliding candidate to the
-//!   fallback, which the hybrid strategy plans collision-free; a task whose
-//!   R-BILP sequence is free is FINAL after one candidate (plan only); then,
-//!   with no bridge running, an executed task fails naming the silent
-//!   `ARM_STATUS` channel.
+//!   `TMA_SEQUENCE_FEEDBACK` from the colliding R-BILP sequence to a
+//!   collision-free one; a task whose every balanced sequence collides ends
+//!   on the fallback, which the hybrid strategy plans collision-free (plan
+//!   only); then, with no bridge running, an executed task fails naming the
+//!   silent `ARM_STATUS` channel.
 //! * The whole chain with the MuJoCo sim bridge: R-BILP + hybrid executed,
 //!   every piece placed, no arm–arm contact in `CELL_STATE`.
 
@@ -17,12 +17,13 @@ use tma_motion_planner::service::pose_from_frame;
 
 const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
 
-/// A seed whose every balanced sequence collides under simultaneous
-/// execution (12 feasible; CR-BILP tries them all, asserted below).
+/// A seed whose R-BILP sequence collides under simultaneous execution and
+/// whose third candidate is collision-free (found in process with the GMP's
+/// oracle on the committed cell).
 const SEED: u64 = 3;
-/// A seed whose R-BILP sequence without the load balance (one arm does
-/// three pieces) is collision-free at once.
-const FREE_SEED: u64 = 6;
+/// A seed whose every balanced sequence collides (four feasible; CR-BILP
+/// tries them all and falls back to the first).
+const ALL_COLLIDE_SEED: u64 = 5;
 
 /// A 4-piece task of the seeded scenario, the pieces numbered 1.. in scenario
 /// order (as `tma-sim-bridge --seed` numbers them).
@@ -86,6 +87,14 @@ fn planners(procs: &mut Processes, bus: &Recorder) {
     }
 }
 
+/// The task planner's final (non-candidate) sequence of task `id`.
+fn final_sequence(bus: &Recorder, id: i64) -> tma::Sequence {
+    bus.decoded::<tma::Sequence>(channels::SEQUENCE)
+        .into_iter()
+        .find(|s| s.request_id == id && s.kind != tma::Sequence::KIND_CANDIDATE)
+        .expect("the final sequence")
+}
+
 /// The GMP's final status of `id` (DONE or FAILED).
 fn outcome(bus: &Recorder, procs: &Processes, id: i64, timeout: Duration) -> tma::TaskStatus {
     bus.wait_for::<tma::TaskStatus>(channels::TASK_STATUS, timeout, |s| {
@@ -139,25 +148,57 @@ fn cr_bilp_iterates_with_the_gmp_to_a_collision_free_sequence() {
     }
     assert!(candidates.len() > 1, "{} candidates", candidates.len());
     assert_eq!(feedback.len(), candidates.len());
+    let (last, colliding) = feedback.split_last().expect("feedback");
     for (c, f) in candidates.iter().zip(&feedback) {
         assert_eq!(c.iteration, f.iteration);
         assert!(f.error.is_empty(), "{}", f.error);
+    }
+    for f in colliding {
         assert!(!f.collision_free && f.round >= 0 && !f.link_a.is_empty() && !f.arm_b.is_empty());
     }
-    let fin = bus
-        .decoded::<tma::Sequence>(channels::SEQUENCE)
-        .into_iter()
-        .find(|s| s.request_id == 1 && s.kind != tma::Sequence::KIND_CANDIDATE)
-        .expect("the final sequence");
+    assert!(last.collision_free && last.round == -1, "{last:?}");
+    let fin = final_sequence(&bus, 1);
+    assert_eq!(fin.kind, tma::Sequence::KIND_FINAL);
+    let json: serde_json::Value = serde_json::from_str(&done.result_json).expect("result JSON");
+    assert_eq!(json["strategy"], "hybrid");
     assert_eq!(
-        fin.kind,
-        tma::Sequence::KIND_FINAL_COLLIDING,
-        "every balanced sequence collides"
+        json["predicted_collisions"].as_array().map(Vec::len),
+        Some(0),
+        "CR-BILP's sequence needs no resolution"
+    );
+    assert_eq!(json["executed"], false);
+
+    // Every balanced sequence collides: CR-BILP falls back to the first,
+    // and the hybrid strategy resolves its collisions.
+    bus.publish(
+        channels::TASK_REQUEST,
+        &task(
+            3,
+            tma::TaskRequest::ALGORITHM_CR_BILP,
+            true,
+            ALL_COLLIDE_SEED,
+            tma::TaskRequest::BALANCE_AUTO,
+        ),
+    );
+    let done = outcome(&bus, &procs, 3, Duration::from_secs(45));
+    assert_eq!(done.state, tma::TaskStatus::STATE_DONE, "{}", done.error);
+    let fb: Vec<tma::SequenceFeedback> = bus
+        .decoded::<tma::SequenceFeedback>(channels::SEQUENCE_FEEDBACK)
+        .into_iter()
+        .filter(|f| f.request_id == 3)
+        .collect();
+    assert!(
+        fb.len() > 1 && fb.iter().all(|f| !f.collision_free && f.error.is_empty()),
+        "{fb:?}"
+    );
+    assert_eq!(
+        final_sequence(&bus, 3).kind,
+        tma::Sequence::KIND_FINAL_COLLIDING
     );
     let plan = bus
         .decoded::<tma::ExecutionPlan>(channels::EXECUTION_PLAN)
         .into_iter()
-        .find(|p| p.request_id == 1)
+        .find(|p| p.request_id == 3)
         .expect("the execution plan");
     eprintln!(
         "TMA_EXECUTION_PLAN: {} steps, {} bytes, makespan {:.2} s",
@@ -167,47 +208,11 @@ fn cr_bilp_iterates_with_the_gmp_to_a_collision_free_sequence() {
     );
     assert!(plan.steps.windows(2).all(|w| w[0].start_s <= w[1].start_s));
     let json: serde_json::Value = serde_json::from_str(&done.result_json).expect("result JSON");
-    assert_eq!(json["strategy"], "hybrid");
     assert!(
         json["predicted_collisions"]
             .as_array()
             .is_some_and(|c| !c.is_empty()),
         "hybrid resolved the fallback's collisions"
-    );
-    assert_eq!(json["executed"], false);
-
-    // Without the balance, R-BILP's own sequence is collision-free: one candidate, FINAL.
-    bus.publish(
-        channels::TASK_REQUEST,
-        &task(
-            3,
-            tma::TaskRequest::ALGORITHM_CR_BILP,
-            true,
-            FREE_SEED,
-            tma::TaskRequest::BALANCE_OFF,
-        ),
-    );
-    let done = outcome(&bus, &procs, 3, Duration::from_secs(30));
-    assert_eq!(done.state, tma::TaskStatus::STATE_DONE, "{}", done.error);
-    let fb: Vec<tma::SequenceFeedback> = bus
-        .decoded::<tma::SequenceFeedback>(channels::SEQUENCE_FEEDBACK)
-        .into_iter()
-        .filter(|f| f.request_id == 3)
-        .collect();
-    assert!(
-        fb.len() == 1 && fb[0].collision_free && fb[0].round == -1,
-        "{fb:?}"
-    );
-    let fin = bus
-        .decoded::<tma::Sequence>(channels::SEQUENCE)
-        .into_iter()
-        .find(|s| s.request_id == 3 && s.kind != tma::Sequence::KIND_CANDIDATE)
-        .expect("the final sequence");
-    assert_eq!(fin.kind, tma::Sequence::KIND_FINAL);
-    let json: serde_json::Value = serde_json::from_str(&done.result_json).expect("result JSON");
-    assert_eq!(
-        json["predicted_collisions"].as_array().map(Vec::len),
-        Some(0)
     );
 
     // Executed, but no bridge: a clear error within a few seconds of the plan.

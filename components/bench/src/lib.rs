@@ -22,7 +22,11 @@ pub struct Bench {
 impl Bench {
     /// A benchmark named `name` that repeats `run`.
     pub fn new(name: &'static str, what: &'static str, run: impl FnMut() + Send + 'static) -> Self {
-        Self { name, what, run: Box::new(run) }
+        Self {
+            name,
+            what,
+            run: Box::new(run),
+        }
     }
 }
 
@@ -39,7 +43,11 @@ pub struct Budget {
 
 impl Default for Budget {
     fn default() -> Self {
-        Self { time: Duration::from_millis(1500), max_runs: 100_000, min_runs: 5 }
+        Self {
+            time: Duration::from_millis(1500),
+            max_runs: 100_000,
+            min_runs: 5,
+        }
     }
 }
 
@@ -109,7 +117,11 @@ pub fn median(samples: &[f64]) -> Option<f64> {
     let mut s = samples.to_vec();
     s.sort_by(f64::total_cmp);
     let n = s.len();
-    Some(if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) })
+    Some(if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    })
 }
 
 #[cfg(test)]
@@ -126,11 +138,25 @@ mod tests {
             c.fetch_add(1, Ordering::Relaxed);
             std::thread::sleep(Duration::from_micros(50));
         });
-        let m = measure(&mut b, Budget { time: Duration::from_millis(20), max_runs: 1000, min_runs: 5 });
+        let m = measure(
+            &mut b,
+            Budget {
+                time: Duration::from_millis(20),
+                max_runs: 1000,
+                min_runs: 5,
+            },
+        );
         assert!(m.runs >= 5);
-        assert!(count.load(Ordering::Relaxed) > m.runs, "warm-up and calibration also ran");
+        assert!(
+            count.load(Ordering::Relaxed) > m.runs,
+            "warm-up and calibration also ran"
+        );
         assert!(m.p10_us <= m.median_us && m.median_us <= m.p90_us);
-        assert!(m.median_us >= 50.0, "median {} below the sleep", m.median_us);
+        assert!(
+            m.median_us >= 50.0,
+            "median {} below the sleep",
+            m.median_us
+        );
     }
 
     #[test]

@@ -345,7 +345,9 @@ impl Lcm {
             0 => Ok(false),
             r if r > 0 => Ok(true),
             // A signal (SIGINT/SIGTERM on the way to a clean stop) interrupted the wait.
-            _ if std::io::Error::last_os_error().kind() == std::io::ErrorKind::Interrupted => Ok(false),
+            _ if std::io::Error::last_os_error().kind() == std::io::ErrorKind::Interrupted => {
+                Ok(false)
+            }
             _ => Err(BusError::Handle {
                 url: self.url().to_string(),
             }),

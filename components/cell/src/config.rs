@@ -360,10 +360,8 @@ mod tests {
 
     #[test]
     fn short_vector_is_rejected() {
-        let e = err_of(&text().replace(
-            "base_xyz_m = [-0.7, 0.0, 0.0]",
-            "base_xyz_m = [-0.7, 0.0]",
-        ));
+        let e =
+            err_of(&text().replace("base_xyz_m = [-0.7, 0.0, 0.0]", "base_xyz_m = [-0.7, 0.0]"));
         assert!(
             e.contains("arms[0].base_xyz_m") && e.contains("2 values"),
             "{e}"
