@@ -33,9 +33,9 @@ fn solver_bench(
     bench_with(name, what, arms, pieces, options, distance)
 }
 
-fn lazy(name: &'static str, what: &'static str, arms: usize, pieces: usize) -> Bench {
+fn mtz(name: &'static str, what: &'static str, arms: usize, pieces: usize) -> Bench {
     let mut options = Options::default();
-    options.solver.subtours = Subtours::Lazy;
+    options.solver.subtours = Subtours::Mtz;
     bench_with(name, what, arms, pieces, options, false)
 }
 
@@ -103,23 +103,17 @@ pub fn benches() -> Vec<Bench> {
             Total,
             false,
         ),
-        lazy(
-            "rbilp_10_lazy",
-            "R-BILP with lazy subtour cuts, 10 pieces, 2 arms",
+        mtz(
+            "rbilp_10_mtz",
+            "R-BILP with MTZ instead of subtour cuts, 10 pieces, 2 arms",
             2,
             10,
         ),
-        lazy(
-            "rbilp_15_lazy",
-            "R-BILP with lazy subtour cuts, 15 pieces, 2 arms",
+        mtz(
+            "rbilp_15_mtz",
+            "R-BILP with MTZ instead of subtour cuts, 15 pieces, 2 arms",
             2,
             15,
-        ),
-        lazy(
-            "rbilp_20_lazy",
-            "R-BILP with lazy subtour cuts, 20 pieces, 2 arms",
-            2,
-            20,
         ),
         solver_bench(
             "makespan_4",

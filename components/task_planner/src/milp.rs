@@ -29,7 +29,7 @@ impl Default for SolverOptions {
             threads: 1,
             presolve: true,
             log: false,
-            subtours: crate::routing::Subtours::Mtz,
+            subtours: crate::routing::Subtours::Lazy,
         }
     }
 }
@@ -38,6 +38,8 @@ impl Default for SolverOptions {
 pub(crate) struct Milp {
     /// `None` only transiently while HiGHS owns it during a solve.
     model: Option<Model>,
+    /// The presolve setting of MIP solves.
+    presolve: bool,
 }
 
 impl Milp {
@@ -66,7 +68,10 @@ impl Milp {
             option(&mut model, "output_flag", true)?;
             option(&mut model, "log_to_console", true)?;
         }
-        Ok(Self { model: Some(model) })
+        Ok(Self {
+            model: Some(model),
+            presolve: options.presolve,
+        })
     }
 
     /// Solves; `Ok(None)` when infeasible, the column values when optimal.
@@ -87,6 +92,30 @@ impl Milp {
         };
         self.model = Some(Model::from(solved));
         out
+    }
+
+    /// Switches the next solves to the LP relaxation (warm-started dual
+    /// simplex, no presolve) or back to the MIP.
+    pub fn set_relaxation(&mut self, on: bool) -> Result<(), PlanError> {
+        let presolve = self.presolve && !on;
+        let model = self.model.as_mut().ok_or(PlanError::Solver {
+            status: "model lost after a failed solve".into(),
+        })?;
+        option(model, "solve_relaxation", on)?;
+        option(model, "presolve", if presolve { "on" } else { "off" })
+    }
+
+    /// Offers HiGHS a feasible solution (every column's value) as the
+    /// incumbent of the next solve; it prunes with it and still proves the optimum.
+    pub fn set_start(&mut self, cols: &[f64]) -> Result<(), PlanError> {
+        let model = self.model.as_mut().ok_or(PlanError::Solver {
+            status: "model lost after a failed solve".into(),
+        })?;
+        model
+            .try_set_solution(Some(cols), None, None, None)
+            .map_err(|s| PlanError::Solver {
+                status: format!("setting the MIP start: {s:?}"),
+            })
     }
 
     /// Adds the row `lower ≤ Σ coef·col ≤ upper` for the next solve.

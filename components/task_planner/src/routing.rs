@@ -4,17 +4,29 @@
 //! y_ki (arm k handles piece i), arcs x_k(H,P_i), x_k(D_i,P_j), x_k(D_i,H) and
 //! the idle arc x_k(H,H). Constraints: Σ_k y_ki = 1; leave home once and come
 //! back once, or idle; flow into P_i and out of D_i equal y_ki; balance
-//! Σ_i y_ki ≤ cap. Subtours are eliminated with one order variable u_i per
-//! piece (a piece sits on one arm, so one u suffices) in the lifted
-//! Desrochers–Laporte form of MTZ, with
-//! X_ij = Σ_k x_k(D_i,P_j) and L the longest route:
-//! u_i − u_j + L·X_ij + (L−2)·X_ji ≤ L − 1, 1 ≤ u_i ≤ L, and u_i = 1 exactly
-//! when P_i is first (u_i ≤ L − (L−1)·Σ_k x_k(H,P_i), u_i ≥ 2 − Σ_k x_k(H,P_i)).
-//! It is exact for any number of pieces.
+//! Σ_i y_ki ≤ cap·(1 − x_k(H,H)); an idle arm handles nothing,
+//! y_ki + x_k(H,H) ≤ 1.
+//!
+//! Subtours, exact for any number of pieces, either way ([`Subtours`]):
+//! * cutting planes (default): subtour elimination constraints (SECs) on
+//!   X_ij = Σ_k x_k(D_i,P_j), Σ_{i≠j∈S} X_ij ≤ |S| − 1, and per arm the
+//!   generalised Σ_{i≠j∈S} x_k(D_i,P_j) ≤ Σ_{i∈S∖{t}} y_ki, separated
+//!   exactly on the LP relaxation ([`crate::separation`]) until none is
+//!   violated; an integral LP optimum is then the proven optimum, otherwise
+//!   the MIP is solved and every cycle in its solution cut until none is left.
+//! * lifted MTZ: one order variable u_i per piece (a piece sits on one arm,
+//!   so one u suffices) in the Desrochers–Laporte form, with L the longest
+//!   route: u_i − u_j + L·X_ij + (L−2)·X_ji ≤ L − 1, 1 ≤ u_i ≤ L, and u_i = 1
+//!   exactly when P_i is first (u_i ≤ L − (L−1)·Σ_k x_k(H,P_i),
+//!   u_i ≥ 2 − Σ_k x_k(H,P_i)). One MIP solve, but a weak relaxation.
+//!
+//! Every MIP solve gets a heuristic sequence as its start ([`crate::incumbent`]).
 
 use crate::error::PlanError;
+use crate::incumbent::total_incumbent;
 use crate::milp::{is_set, Milp, SolverOptions};
 use crate::problem::{Arc, Metric, Problem};
+use crate::separation::violated_sets;
 use crate::space::Space;
 use highs::{Col, RowProblem};
 use serde::Serialize;
@@ -23,10 +35,12 @@ use serde::Serialize;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Subtours {
-    /// Lifted MTZ order variables: one solve.
-    #[default]
+    /// Lifted MTZ order variables: one MIP solve.
     Mtz,
-    /// Cycle cuts added after each solve that has a cycle, until none.
+    /// SECs separated on the LP relaxation, then cycle cuts after each MIP
+    /// solve that has a cycle, until none. Faster on every bench instance
+    /// (the relaxation is much tighter than MTZ's).
+    #[default]
     Lazy,
 }
 
@@ -41,8 +55,19 @@ pub(crate) struct RoutingModel {
     end: Vec<Vec<Option<Col>>>,
     /// `idle[k]`: x_k(H, H).
     idle: Vec<Col>,
+    /// `y[k][i]`: arm k handles piece i.
+    y: Vec<Vec<Option<Col>>>,
+    /// MTZ order variables (empty when lazy).
+    u: Vec<Col>,
+    /// Number of columns.
+    num_cols: usize,
     /// Subtours are cut lazily (no MTZ rows).
     lazy: bool,
+    /// The root LP has been cut (lazy only; once per model).
+    root_cuts_done: bool,
+    /// The MIP start offered before each solve: a heuristic sequence and its
+    /// column values; dropped once a no-good cut removes that sequence.
+    incumbent: Option<(Vec<Vec<usize>>, Vec<f64>)>,
 }
 
 impl RoutingModel {
@@ -102,6 +127,9 @@ impl RoutingModel {
             pb.add_row(1.0..=1.0, &back);
             for i in 0..p {
                 let Some(yki) = y[k][i] else { continue };
+                // An idle arm handles nothing (without it the LP, and the
+                // MIP without MTZ, may park pieces on a cycle of an idle arm).
+                pb.add_row(..=1.0, [(yki, 1.0), (idle[k], 1.0)]);
                 // Into P_i: from home or from some D_j.
                 let mut into = vec![(yki, -1.0)];
                 into.extend(start[k][i].map(|c| (c, 1.0)));
@@ -114,7 +142,12 @@ impl RoutingModel {
                 pb.add_row(0.0..=0.0, &out);
             }
             if let Some(cap) = space.cap {
-                let load: Vec<(Col, f64)> = y[k].iter().flatten().map(|&c| (c, 1.0)).collect();
+                // Σ_i y_ki ≤ cap·(1 − x_k(H,H)): the cap binds only a working
+                // arm. Same integer points as Σ_i y_ki ≤ cap, but the LP can
+                // no longer run half of an over-long route on each arm
+                // (measured: BILP's root gap on bilp_4 closes).
+                let mut load: Vec<(Col, f64)> = y[k].iter().flatten().map(|&c| (c, 1.0)).collect();
+                load.push((idle[k], cap as f64));
                 pb.add_row(..=cap as f64, &load);
             }
         }
@@ -137,21 +170,73 @@ impl RoutingModel {
                 }
             }
         }
-        Ok(Self {
+        let num_cols = pb.num_cols();
+        let mut model = Self {
             milp: Milp::new(pb, options)?,
             start,
             link,
             end,
             idle,
+            y,
+            u,
+            num_cols,
             lazy: !mtz,
-        })
+            root_cuts_done: false,
+            incumbent: None,
+        };
+        if let Some(orders) = total_incumbent(problem, metric, space) {
+            let values = model.values(&orders);
+            model.incumbent = values.map(|v| (orders, v));
+        }
+        Ok(model)
+    }
+
+    /// The column values of a sequence of the model's space, `None` when it
+    /// uses a column the model does not have.
+    fn values(&self, orders: &[Vec<usize>]) -> Option<Vec<f64>> {
+        let mut x = vec![0.0; self.num_cols];
+        for (k, o) in orders.iter().enumerate() {
+            let (Some(&f), Some(&l)) = (o.first(), o.last()) else {
+                x[self.idle[k].index()] = 1.0;
+                continue;
+            };
+            x[self.start[k][f]?.index()] = 1.0;
+            x[self.end[k][l]?.index()] = 1.0;
+            for (pos, &i) in o.iter().enumerate() {
+                x[self.y[k][i]?.index()] = 1.0;
+                if let Some(u) = self.u.get(i) {
+                    x[u.index()] = (pos + 1) as f64;
+                }
+            }
+            for w in o.windows(2) {
+                x[self.link[k][w[0]][w[1]]?.index()] = 1.0;
+            }
+        }
+        Some(x)
     }
 
     /// Solves; `Ok(None)` when no sequence is left (infeasible), else per-arm
     /// orders. With lazy subtours, re-solves after cutting every cycle found
     /// (Σ_k Σ_{i≠j ∈ S} x_k(D_i,P_j) ≤ |S| − 1) until the routes are paths.
     pub fn solve(&mut self) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
+        if self.lazy && !self.root_cuts_done {
+            self.root_cuts_done = true;
+            match self.cut_relaxation()? {
+                None => return Ok(None),
+                // An integral LP optimum without subtours is the MIP optimum.
+                Some(x) if x.iter().all(|v| v.min(1.0 - v).abs() < 1e-9) => {
+                    let (orders, cycles) = self.read(&x)?;
+                    if cycles.is_empty() {
+                        return Ok(Some(orders));
+                    }
+                }
+                Some(_) => {}
+            }
+        }
         loop {
+            if let Some((_, values)) = &self.incumbent {
+                self.milp.set_start(values)?;
+            }
             let Some(x) = self.milp.solve()? else {
                 return Ok(None);
             };
@@ -165,16 +250,79 @@ impl RoutingModel {
                 });
             }
             for cycle in cycles {
-                let mut terms = Vec::new();
-                for links in &self.link {
-                    for &i in &cycle {
-                        terms.extend(cycle.iter().filter_map(|&j| links[i][j]).map(|c| (c, 1.0)));
-                    }
-                }
-                self.milp
-                    .add_row(f64::NEG_INFINITY, cycle.len() as f64 - 1.0, &terms)?;
+                self.cut_subtour(&cycle)?;
             }
         }
+    }
+
+    /// Adds Σ_k Σ_{i≠j ∈ S} x_k(D_i,P_j) ≤ |S| − 1.
+    fn cut_subtour(&mut self, set: &[usize]) -> Result<(), PlanError> {
+        let mut terms = Vec::new();
+        for links in &self.link {
+            for &i in set {
+                terms.extend(set.iter().filter_map(|&j| links[i][j]).map(|c| (c, 1.0)));
+            }
+        }
+        self.milp
+            .add_row(f64::NEG_INFINITY, set.len() as f64 - 1.0, &terms)
+    }
+
+    /// Adds arm k's generalised SEC Σ_{i≠j∈S} x_k(D_i,P_j) − Σ_{i∈S∖{t}} y_ki ≤ 0.
+    fn cut_arm_subtour(&mut self, k: usize, set: &[usize], t: usize) -> Result<(), PlanError> {
+        let mut terms = Vec::new();
+        for &i in set {
+            terms.extend(
+                set.iter()
+                    .filter_map(|&j| self.link[k][i][j])
+                    .map(|c| (c, 1.0)),
+            );
+            if i != t {
+                terms.extend(self.y[k][i].map(|c| (c, -1.0)));
+            }
+        }
+        self.milp.add_row(f64::NEG_INFINITY, 0.0, &terms)
+    }
+
+    /// Root cutting planes: solves the LP relaxation and adds every violated
+    /// subtour constraint ([`crate::separation`]) until none is left, so the
+    /// MIP starts from the subtour-free LP bound. Returns the final LP
+    /// solution, `None` when the LP is infeasible.
+    fn cut_relaxation(&mut self) -> Result<Option<Vec<f64>>, PlanError> {
+        self.milp.set_relaxation(true)?;
+        let p = self.start.first().map_or(0, Vec::len);
+        let value = |x: &[f64], c: Option<Col>| c.map_or(0.0, |c| x[c.index()]);
+        let last = loop {
+            let Some(x) = self.milp.solve()? else {
+                break None;
+            };
+            let sum = |cols: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..p).map(cols).collect() };
+            let mut found = 0;
+            // Aggregated over arms (demand 1), then per arm (demand y_k).
+            for arm in std::iter::once(None).chain((0..self.idle.len()).map(Some)) {
+                let arms: Vec<usize> = arm.map_or((0..self.idle.len()).collect(), |k| vec![k]);
+                let home = sum(&|i| arms.iter().map(|&k| value(&x, self.start[k][i])).sum());
+                let link: Vec<Vec<f64>> = (0..p)
+                    .map(|i| sum(&|j| arms.iter().map(|&k| value(&x, self.link[k][i][j])).sum()))
+                    .collect();
+                let demand = match arm {
+                    None => vec![1.0; p],
+                    Some(k) => sum(&|i| value(&x, self.y[k][i])),
+                };
+                let sets = violated_sets(&home, &link, &demand);
+                for (set, t) in sets {
+                    found += 1;
+                    match arm {
+                        None => self.cut_subtour(&set)?,
+                        Some(k) => self.cut_arm_subtour(k, &set, t)?,
+                    }
+                }
+            }
+            if found == 0 {
+                break Some(x);
+            }
+        };
+        self.milp.set_relaxation(false)?;
+        Ok(last)
     }
 
     /// The routes from home of a solution, and the cycles not through home.
@@ -250,8 +398,45 @@ impl RoutingModel {
                 _ => chosen.push(self.idle[k]),
             }
         }
+        if self.incumbent.as_ref().is_some_and(|(o, _)| o == orders) {
+            self.incumbent = None;
+        }
         let terms: Vec<(Col, f64)> = chosen.iter().map(|&c| (c, 1.0)).collect();
         self.milp
             .add_row(f64::NEG_INFINITY, chosen.len() as f64 - 1.0, &terms)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::enumerate::{extremes, DEFAULT_LIMIT};
+    use crate::problem::Metric;
+    use crate::space::{BalanceRule, Space};
+    use crate::{rbilp, Objective, Options, Subtours};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The default (cuts) is covered by the property tests; MTZ here.
+    #[test]
+    fn mtz_optimum_equals_the_enumerated_best() {
+        let mut o = Options::default();
+        o.solver.subtours = Subtours::Mtz;
+        let mut rng = ChaCha8Rng::seed_from_u64(71);
+        for case in 0..80 {
+            let arms = 2 + case % 2;
+            let p = rng.gen_range(1..=6);
+            let pb = crate::proptests::random_problem(&mut rng, arms, p);
+            let plan = rbilp(&pb, &o).unwrap_or_else(|e| panic!("case {case}: {e}"));
+            let space = Space::new(&pb, true, BalanceRule::Auto).expect("space");
+            let e = extremes(&pb, &space, Metric::Time, Objective::Total, DEFAULT_LIMIT)
+                .expect("enumeration");
+            assert!(space.admits(&plan.sequence.orders), "case {case}");
+            assert!(
+                (plan.objective_value - e.best_value).abs() <= 1e-6 * (1.0 + e.best_value),
+                "case {case}: {} vs {}",
+                plan.objective_value,
+                e.best_value
+            );
+        }
     }
 }
