@@ -47,7 +47,7 @@ mod scenarios;
 pub use bench::benches;
 pub use crbilp::{crbilp, Collision, CollisionOracle, CollisionVerdict, CrLimits};
 pub use error::{PlanError, UnreachableSide};
-pub use milp::SolverOptions;
+pub use milp::{Formulation, SolverOptions};
 pub use planner::{
     baseline, bilp, plan, rbilp, Algorithm, Baseline, Objective, Options, Plan, Timings,
 };

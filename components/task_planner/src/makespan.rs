@@ -1,6 +1,7 @@
 //! The position-indexed MILP of the makespan objective (beyond the paper):
 //! minimise Σ_r max_k (time of arm k in round r), with rounds as defined in
-//! [`crate::sequence`].
+//! [`crate::sequence`]; with `total`, the same structure minimises Σ_kr t_kr
+//! (the paper's objective) instead ([`crate::Formulation::Positions`]).
 //!
 //! Variables: z_kir ∈ {0,1}, arm k handles piece i as its r-th piece
 //! (r < R, R = the longest route the [`Space`] admits); transitions
@@ -26,21 +27,30 @@ pub(crate) struct MakespanModel {
     milp: Milp,
     /// `z[k][i][r]`.
     z: Vec<Vec<Vec<Option<Col>>>>,
+    /// The LP relaxation has been tried (once per model).
+    relaxation_tried: bool,
 }
 
 impl MakespanModel {
-    /// Builds the model of a validated problem over `space`, minimising `metric`'s makespan.
+    /// Builds the model of a validated problem over `space`, minimising
+    /// `metric`'s makespan, or its total with `total`.
     pub fn build(
         problem: &Problem,
         metric: Metric,
         space: &Space,
         options: &SolverOptions,
+        total: bool,
     ) -> Result<Self, PlanError> {
         let p = space.num_pieces();
         let kk = space.num_arms();
         let rounds = space.longest_route();
         let mut pb = RowProblem::default();
-        let m: Vec<Col> = (0..rounds).map(|_| pb.add_column(1.0, 0.0..)).collect();
+        // With `total`, the t_kr terms are the objective and there are no m_r.
+        let unit = if total { 1.0 } else { 0.0 };
+        let m: Vec<Col> = (0..rounds)
+            .filter(|_| !total)
+            .map(|_| pb.add_column(1.0, 0.0..))
+            .collect();
         let mut z = vec![vec![vec![None; rounds]; p]; kk];
         // (row terms of t_kr) per arm and round, built alongside the columns.
         let mut t: Vec<Vec<Vec<(Col, f64)>>> = vec![vec![Vec::new(); rounds]; kk];
@@ -52,19 +62,21 @@ impl MakespanModel {
             let rk = space.max_load(k);
             for i in (0..p).filter(|&i| ok[i]) {
                 for r in 0..rk {
-                    let col = pb.add_integer_column(0.0, 0.0..=1.0);
-                    z[k][i][r] = Some(col);
                     let mut cost = c.cost(Arc::PickToPlace(i));
                     if r == 0 {
                         cost += c.cost(Arc::HomeToPick(i));
                     }
+                    let col = pb.add_integer_column(unit * cost, 0.0..=1.0);
+                    z[k][i][r] = Some(col);
                     t[k][r].push((col, cost));
-                    let ecol = pb.add_column(0.0, 0.0..=1.0);
+                    let home = c.cost(Arc::PlaceToHome(i));
+                    let ecol = pb.add_column(unit * home, 0.0..=1.0);
                     e[k][i][r] = Some(ecol);
-                    t[k][r].push((ecol, c.cost(Arc::PlaceToHome(i))));
+                    t[k][r].push((ecol, home));
                     if r >= 1 {
                         for j in (0..p).filter(|&j| j != i && ok[j]) {
-                            let wcol = pb.add_column(0.0, 0.0..=1.0);
+                            let link = c.cost(Arc::PlaceToPick(j, i));
+                            let wcol = pb.add_column(unit * link, 0.0..=1.0);
                             w[k][j][i][r] = Some(wcol);
                             t[k][r].push((wcol, c.cost(Arc::PlaceToPick(j, i))));
                         }
@@ -106,33 +118,59 @@ impl MakespanModel {
                         pb.add_row(0.0..=0.0, &into);
                     }
                 }
-                let mut row = std::mem::take(&mut t[k][r]);
-                row.push((m[r], -1.0));
-                pb.add_row(..=0.0, &row);
+                if let Some(&mr) = m.get(r) {
+                    let mut row = std::mem::take(&mut t[k][r]);
+                    row.push((mr, -1.0));
+                    pb.add_row(..=0.0, &row);
+                }
             }
         }
         Ok(Self {
             milp: Milp::new(pb, options)?,
             z,
+            relaxation_tried: false,
         })
     }
 
     /// Solves; `Ok(None)` when no sequence is left, else per-arm orders.
+    /// The first solve tries the LP relaxation: when its z are integral it
+    /// is the proven optimum (w, e and m follow z), and the MIP is skipped.
     pub fn solve(&mut self) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
+        if !self.relaxation_tried {
+            self.relaxation_tried = true;
+            self.milp.set_relaxation(true)?;
+            let lp = self.milp.solve();
+            self.milp.set_relaxation(false)?;
+            let Some(x) = lp? else {
+                return Ok(None);
+            };
+            let integral = self.z.iter().flatten().flatten().flatten().all(|c| {
+                let v = x[c.index()];
+                v.min(1.0 - v).abs() < 1e-9
+            });
+            if integral {
+                return Ok(Some(self.read(&x)));
+            }
+        }
         let Some(x) = self.milp.solve()? else {
             return Ok(None);
         };
+        Ok(Some(self.read(&x)))
+    }
+
+    /// Per-arm orders of an integral z.
+    fn read(&self, x: &[f64]) -> Vec<Vec<usize>> {
         let orders = self
             .z
             .iter()
             .map(|zk| {
                 let rounds = zk.first().map_or(0, Vec::len);
                 (0..rounds)
-                    .map_while(|r| (0..zk.len()).find(|&i| zk[i][r].is_some_and(|c| is_set(&x, c))))
+                    .map_while(|r| (0..zk.len()).find(|&i| zk[i][r].is_some_and(|c| is_set(x, c))))
                     .collect()
             })
             .collect();
-        Ok(Some(orders))
+        orders
     }
 
     /// Adds the no-good cut removing exactly `orders`: Σ of its p chosen

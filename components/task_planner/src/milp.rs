@@ -20,6 +20,31 @@ pub struct SolverOptions {
     pub log: bool,
     /// Subtour elimination of the routing MILP.
     pub subtours: crate::routing::Subtours,
+    /// Which MILP models the total objective.
+    pub formulation: Formulation,
+}
+
+/// The MILP of the total objective. Both are exact; they differ in speed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Formulation {
+    /// Positions when every route is short (the longest route the space
+    /// admits is at most [`Formulation::SHORT_ROUTE`] pieces), else routing.
+    #[default]
+    Auto,
+    /// Arc variables per arm with subtour elimination ([`crate::Subtours`]).
+    Routing,
+    /// One binary per (arm, piece, position), the makespan model's
+    /// structure: its LP relaxation cannot split a route beyond the cap, so
+    /// on short routes it is usually integral (bilp_4: 9 ms → 0.7 ms median),
+    /// but it grows with p²·R (rbilp_15: 40 ms → 0.5 s).
+    Positions,
+}
+
+impl Formulation {
+    /// [`Formulation::Auto`]'s threshold, measured on the synthetic cell:
+    /// positions win up to 6 pieces on 2 arms (cap 3), routing from 8.
+    pub const SHORT_ROUTE: usize = 3;
 }
 
 impl Default for SolverOptions {
@@ -30,6 +55,7 @@ impl Default for SolverOptions {
             presolve: true,
             log: false,
             subtours: crate::routing::Subtours::Lazy,
+            formulation: Formulation::Auto,
         }
     }
 }

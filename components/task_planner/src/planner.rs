@@ -6,7 +6,7 @@ use crate::crbilp::{self, CollisionOracle, CollisionVerdict, CrLimits};
 use crate::enumerate::{self, DEFAULT_LIMIT};
 use crate::error::PlanError;
 use crate::makespan::MakespanModel;
-use crate::milp::SolverOptions;
+use crate::milp::{Formulation, SolverOptions};
 use crate::problem::{Metric, Problem};
 use crate::routing::RoutingModel;
 use crate::sequence::{objective_value, Sequence};
@@ -117,10 +117,11 @@ pub struct Plan {
     pub timings: Timings,
 }
 
-/// Either MILP, behind one interface for the CR-BILP loop.
+/// Either MILP, behind one interface for the CR-BILP loop. The total
+/// objective runs on either ([`Formulation`]); the makespan only on positions.
 pub(crate) enum SequenceModel {
     Routing(RoutingModel),
-    Makespan(MakespanModel),
+    Positions(MakespanModel),
 }
 
 impl SequenceModel {
@@ -130,27 +131,35 @@ impl SequenceModel {
         space: &Space,
         o: &Options,
     ) -> Result<Self, PlanError> {
+        let positions = match o.solver.formulation {
+            Formulation::Auto => space.longest_route() <= Formulation::SHORT_ROUTE,
+            Formulation::Routing => false,
+            Formulation::Positions => true,
+        };
         Ok(match o.objective {
-            Objective::Total => {
+            Objective::Total if !positions => {
                 Self::Routing(RoutingModel::build(problem, metric, space, &o.solver)?)
             }
-            Objective::Makespan => {
-                Self::Makespan(MakespanModel::build(problem, metric, space, &o.solver)?)
-            }
+            Objective::Total => Self::Positions(MakespanModel::build(
+                problem, metric, space, &o.solver, true,
+            )?),
+            Objective::Makespan => Self::Positions(MakespanModel::build(
+                problem, metric, space, &o.solver, false,
+            )?),
         })
     }
 
     pub fn solve(&mut self) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
         match self {
             Self::Routing(m) => m.solve(),
-            Self::Makespan(m) => m.solve(),
+            Self::Positions(m) => m.solve(),
         }
     }
 
     pub fn exclude(&mut self, orders: &[Vec<usize>]) -> Result<(), PlanError> {
         match self {
             Self::Routing(m) => m.exclude(orders),
-            Self::Makespan(m) => m.exclude(orders),
+            Self::Positions(m) => m.exclude(orders),
         }
     }
 }
