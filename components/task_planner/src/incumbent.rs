@@ -42,9 +42,7 @@ impl Search<'_> {
     }
 
     fn fits(&self, k: usize, extra: usize) -> bool {
-        self.space
-            .cap
-            .map_or(true, |c| self.orders[k].len() + extra <= c)
+        !matches!(self.space.cap, Some(c) if self.orders[k].len() + extra > c)
     }
 
     /// Cheapest insertion, pieces with the fewest allowed arms first.
@@ -65,7 +63,7 @@ impl Search<'_> {
                     let mut o = self.orders[k].clone();
                     o.insert(pos, i);
                     let d = route_cost(self.tables[k], &o) - self.costs[k];
-                    if best.map_or(true, |b| d < b.0) {
+                    if !best.is_some_and(|b| b.0 <= d) {
                         best = Some((d, k, pos));
                     }
                 }

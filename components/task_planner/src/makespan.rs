@@ -27,8 +27,9 @@ pub(crate) struct MakespanModel {
     milp: Milp,
     /// `z[k][i][r]`.
     z: Vec<Vec<Vec<Option<Col>>>>,
-    /// The LP relaxation has been tried (once per model).
-    relaxation_tried: bool,
+    /// The LP relaxation is still to be tried (total only: the makespan's
+    /// maxima keep its LP fractional, measured, so it would only cost a solve).
+    try_relaxation: bool,
 }
 
 impl MakespanModel {
@@ -128,16 +129,16 @@ impl MakespanModel {
         Ok(Self {
             milp: Milp::new(pb, options)?,
             z,
-            relaxation_tried: false,
+            try_relaxation: total,
         })
     }
 
     /// Solves; `Ok(None)` when no sequence is left, else per-arm orders.
-    /// The first solve tries the LP relaxation: when its z are integral it
-    /// is the proven optimum (w, e and m follow z), and the MIP is skipped.
+    /// For the total, the first solve tries the LP relaxation: when its z are
+    /// integral it is the proven optimum (w and e follow z), and the MIP is skipped.
     pub fn solve(&mut self) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
-        if !self.relaxation_tried {
-            self.relaxation_tried = true;
+        if self.try_relaxation {
+            self.try_relaxation = false;
             self.milp.set_relaxation(true)?;
             let lp = self.milp.solve();
             self.milp.set_relaxation(false)?;
