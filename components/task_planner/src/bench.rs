@@ -3,9 +3,12 @@
 //! closure. Each repetition cycles through 16 instances so the median is not
 //! one lucky task.
 
+use crate::crbilp::{crbilp, Collision, CollisionVerdict};
+use crate::enumerate;
 use crate::planner::{bilp, rbilp, Objective, Options};
 use crate::problem::Problem;
 use crate::routing::Subtours;
+use crate::space::Space;
 use crate::synthetic::SyntheticCell;
 use tma_bench::Bench;
 
@@ -64,6 +67,45 @@ fn bench_with(
     })
 }
 
+/// CR-BILP with an oracle that rejects the first `colliding` sequences: the
+/// no-good cuts go into the one HiGHS model, so this is one build and
+/// `colliding + 1` solves (fewer when the task has fewer sequences).
+fn crbilp_bench(name: &'static str, what: &'static str, pieces: usize, colliding: usize) -> Bench {
+    let options = Options::default();
+    let problems: Vec<(Problem, usize)> = instances(2, pieces)
+        .into_iter()
+        .map(|pb| {
+            let space = Space::new(&pb, true, options.balance).expect("bench instance");
+            let count = enumerate::count(&space, options.enumeration_limit).expect("count");
+            let expected = (colliding + 1).min(usize::try_from(count).unwrap_or(usize::MAX));
+            (pb, expected)
+        })
+        .collect();
+    let mut next = 0usize;
+    Bench::new(name, what, move || {
+        let (pb, expected) = &problems[next % problems.len()];
+        next += 1;
+        let mut checks = 0;
+        let mut oracle = |_: &crate::Sequence| {
+            checks += 1;
+            if checks > colliding {
+                return CollisionVerdict::Free;
+            }
+            CollisionVerdict::Collision(Collision {
+                round: 0,
+                arms: ("arm0".into(), "arm1".into()),
+                time_s: 0.0,
+                min_distance_m: 0.0,
+                links: ("link_7".into(), "link_7".into()),
+            })
+        };
+        match std::hint::black_box(crbilp(pb, &options, &mut oracle)) {
+            Ok(plan) if plan.iterations == *expected => {}
+            other => panic!("{name}: expected {expected} iterations: {other:?}"),
+        }
+    })
+}
+
 /// The task planner's benchmarks.
 pub fn benches() -> Vec<Bench> {
     use Objective::{Makespan, Total};
@@ -114,6 +156,18 @@ pub fn benches() -> Vec<Bench> {
             "R-BILP with MTZ instead of subtour cuts, 15 pieces, 2 arms",
             2,
             15,
+        ),
+        crbilp_bench(
+            "crbilp_4_x5",
+            "CR-BILP, 4 pieces, 2 arms, 5 colliding sequences then a free one",
+            4,
+            5,
+        ),
+        crbilp_bench(
+            "crbilp_10_x5",
+            "CR-BILP, 10 pieces, 2 arms, 5 colliding sequences then a free one",
+            10,
+            5,
         ),
         solver_bench(
             "makespan_4",

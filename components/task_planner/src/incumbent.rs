@@ -206,14 +206,19 @@ impl Search<'_> {
     }
 }
 
-/// A feasible sequence of `space` with a low total under `metric`, or `None`
-/// when greedy insertion cannot place every piece within the cap (the solve
-/// then runs without a start). Deterministic.
-pub(crate) fn total_incumbent(
+/// Most sequences [`total_incumbents`] keeps.
+const POOL: usize = 16;
+
+/// Distinct feasible sequences of `space` with a low total under `metric`,
+/// best first: the local optima the search met (CR-BILP takes the next one
+/// as its start once a no-good cut removes the first). Empty when greedy
+/// insertion cannot place every piece within the cap (the solve then runs
+/// without a start). Deterministic.
+pub(crate) fn total_incumbents(
     problem: &Problem,
     metric: Metric,
     space: &Space,
-) -> Option<Vec<Vec<usize>>> {
+) -> Vec<Vec<Vec<usize>>> {
     let kk = space.num_arms();
     let mut s = Search {
         tables: (0..kk).map(|k| problem.table(k, metric)).collect(),
@@ -222,15 +227,19 @@ pub(crate) fn total_incumbent(
         costs: vec![0.0; kk],
     };
     if !s.construct() {
-        return None;
+        return Vec::new();
     }
     s.descend();
     let mut best = (s.total(), s.orders.clone());
+    let mut pool = vec![best.clone()];
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     // Iterated local search; a few rounds per piece are enough on the benches.
     for _ in 0..2 * space.num_pieces() {
         s.perturb(&mut rng);
         s.descend();
+        if !pool.iter().any(|(_, o)| *o == s.orders) {
+            pool.push((s.total(), s.orders.clone()));
+        }
         if s.total() < best.0 - EPS {
             best = (s.total(), s.orders.clone());
         } else {
@@ -240,7 +249,9 @@ pub(crate) fn total_incumbent(
             }
         }
     }
-    Some(best.1)
+    pool.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pool.truncate(POOL);
+    pool.into_iter().map(|(_, o)| o).collect()
 }
 
 #[cfg(test)]
@@ -258,7 +269,9 @@ mod tests {
         for case in 0..60 {
             let pb = crate::proptests::random_problem(&mut rng, 2 + case % 2, 1 + case % 6);
             let space = Space::new(&pb, true, BalanceRule::Auto).expect("space");
-            let Some(o) = total_incumbent(&pb, Metric::Time, &space) else {
+            let pool = total_incumbents(&pb, Metric::Time, &space);
+            assert!(pool.iter().all(|o| space.admits(o)), "case {case}");
+            let Some(o) = pool.first().cloned() else {
                 continue;
             };
             assert!(space.admits(&o), "case {case}: {o:?}");

@@ -23,7 +23,7 @@
 //! Every MIP solve gets a heuristic sequence as its start ([`crate::incumbent`]).
 
 use crate::error::PlanError;
-use crate::incumbent::total_incumbent;
+use crate::incumbent::total_incumbents;
 use crate::milp::{is_set, Milp, SolverOptions};
 use crate::problem::{Arc, Metric, Problem};
 use crate::separation::violated_sets;
@@ -65,9 +65,9 @@ pub(crate) struct RoutingModel {
     lazy: bool,
     /// The root LP has been cut (lazy only; once per model).
     root_cuts_done: bool,
-    /// The MIP start offered before each solve: a heuristic sequence and its
-    /// column values; dropped once a no-good cut removes that sequence.
-    incumbent: Option<(Vec<Vec<usize>>, Vec<f64>)>,
+    /// MIP starts, best first: heuristic sequences and their column values.
+    /// The first is offered before each solve; a no-good cut drops its sequence.
+    incumbents: Vec<(Vec<Vec<usize>>, Vec<f64>)>,
 }
 
 impl RoutingModel {
@@ -182,12 +182,12 @@ impl RoutingModel {
             num_cols,
             lazy: !mtz,
             root_cuts_done: false,
-            incumbent: None,
+            incumbents: Vec::new(),
         };
-        if let Some(orders) = total_incumbent(problem, metric, space) {
-            let values = model.values(&orders);
-            model.incumbent = values.map(|v| (orders, v));
-        }
+        model.incumbents = total_incumbents(problem, metric, space)
+            .into_iter()
+            .filter_map(|o| model.values(&o).map(|v| (o, v)))
+            .collect();
         Ok(model)
     }
 
@@ -234,7 +234,7 @@ impl RoutingModel {
             }
         }
         loop {
-            if let Some((_, values)) = &self.incumbent {
+            if let Some((_, values)) = self.incumbents.first() {
                 self.milp.set_start(values)?;
             }
             let Some(x) = self.milp.solve()? else {
@@ -398,9 +398,7 @@ impl RoutingModel {
                 _ => chosen.push(self.idle[k]),
             }
         }
-        if self.incumbent.as_ref().is_some_and(|(o, _)| o == orders) {
-            self.incumbent = None;
-        }
+        self.incumbents.retain(|(o, _)| o != orders);
         let terms: Vec<(Col, f64)> = chosen.iter().map(|&c| (c, 1.0)).collect();
         self.milp
             .add_row(f64::NEG_INFINITY, chosen.len() as f64 - 1.0, &terms)
