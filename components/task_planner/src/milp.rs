@@ -14,7 +14,8 @@ pub struct SolverOptions {
     /// HiGHS threads. 1 by default: these models are small and threads cost
     /// more start-up than they save.
     pub threads: u32,
-    /// HiGHS presolve.
+    /// HiGHS presolve of MIP solves (the LP relaxations solved first run
+    /// without it, warm-started; measured: presolve triples their time).
     pub presolve: bool,
     /// Print HiGHS's log to the console (diagnosis only).
     pub log: bool,
