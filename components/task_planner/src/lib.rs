@@ -25,6 +25,7 @@ mod bench;
 pub mod crbilp;
 pub mod enumerate;
 mod error;
+mod incumbent;
 mod makespan;
 pub mod matrices;
 mod milp;
@@ -32,6 +33,7 @@ pub mod node;
 mod planner;
 mod problem;
 mod routing;
+mod separation;
 mod sequence;
 pub mod service;
 pub mod space;
@@ -45,7 +47,7 @@ mod scenarios;
 pub use bench::benches;
 pub use crbilp::{crbilp, Collision, CollisionOracle, CollisionVerdict, CrLimits};
 pub use error::{PlanError, UnreachableSide};
-pub use milp::SolverOptions;
+pub use milp::{Formulation, SolverOptions};
 pub use planner::{
     baseline, bilp, plan, rbilp, Algorithm, Baseline, Objective, Options, Plan, Timings,
 };

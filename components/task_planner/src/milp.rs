@@ -14,12 +14,38 @@ pub struct SolverOptions {
     /// HiGHS threads. 1 by default: these models are small and threads cost
     /// more start-up than they save.
     pub threads: u32,
-    /// HiGHS presolve.
+    /// HiGHS presolve of MIP solves (the LP relaxations solved first run
+    /// without it, warm-started; measured: presolve triples their time).
     pub presolve: bool,
     /// Print HiGHS's log to the console (diagnosis only).
     pub log: bool,
     /// Subtour elimination of the routing MILP.
     pub subtours: crate::routing::Subtours,
+    /// Which MILP models the total objective.
+    pub formulation: Formulation,
+}
+
+/// The MILP of the total objective. Both are exact; they differ in speed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Formulation {
+    /// Positions when every route is short (the longest route the space
+    /// admits is at most [`Formulation::SHORT_ROUTE`] pieces), else routing.
+    #[default]
+    Auto,
+    /// Arc variables per arm with subtour elimination ([`crate::Subtours`]).
+    Routing,
+    /// One binary per (arm, piece, position), the makespan model's
+    /// structure: its LP relaxation cannot split a route beyond the cap, so
+    /// on short routes it is usually integral (bilp_4: 9 ms → 0.7 ms median),
+    /// but it grows with p²·R (rbilp_15: 40 ms → 0.5 s).
+    Positions,
+}
+
+impl Formulation {
+    /// [`Formulation::Auto`]'s threshold, measured on the synthetic cell:
+    /// positions win up to 6 pieces on 2 arms (cap 3), routing from 8.
+    pub const SHORT_ROUTE: usize = 3;
 }
 
 impl Default for SolverOptions {
@@ -29,7 +55,8 @@ impl Default for SolverOptions {
             threads: 1,
             presolve: true,
             log: false,
-            subtours: crate::routing::Subtours::Mtz,
+            subtours: crate::routing::Subtours::Lazy,
+            formulation: Formulation::Auto,
         }
     }
 }
@@ -38,6 +65,8 @@ impl Default for SolverOptions {
 pub(crate) struct Milp {
     /// `None` only transiently while HiGHS owns it during a solve.
     model: Option<Model>,
+    /// The presolve setting of MIP solves.
+    presolve: bool,
 }
 
 impl Milp {
@@ -66,7 +95,10 @@ impl Milp {
             option(&mut model, "output_flag", true)?;
             option(&mut model, "log_to_console", true)?;
         }
-        Ok(Self { model: Some(model) })
+        Ok(Self {
+            model: Some(model),
+            presolve: options.presolve,
+        })
     }
 
     /// Solves; `Ok(None)` when infeasible, the column values when optimal.
@@ -87,6 +119,30 @@ impl Milp {
         };
         self.model = Some(Model::from(solved));
         out
+    }
+
+    /// Switches the next solves to the LP relaxation (warm-started dual
+    /// simplex, no presolve) or back to the MIP.
+    pub fn set_relaxation(&mut self, on: bool) -> Result<(), PlanError> {
+        let presolve = self.presolve && !on;
+        let model = self.model.as_mut().ok_or(PlanError::Solver {
+            status: "model lost after a failed solve".into(),
+        })?;
+        option(model, "solve_relaxation", on)?;
+        option(model, "presolve", if presolve { "on" } else { "off" })
+    }
+
+    /// Offers HiGHS a feasible solution (every column's value) as the
+    /// incumbent of the next solve; it prunes with it and still proves the optimum.
+    pub fn set_start(&mut self, cols: &[f64]) -> Result<(), PlanError> {
+        let model = self.model.as_mut().ok_or(PlanError::Solver {
+            status: "model lost after a failed solve".into(),
+        })?;
+        model
+            .try_set_solution(Some(cols), None, None, None)
+            .map_err(|s| PlanError::Solver {
+                status: format!("setting the MIP start: {s:?}"),
+            })
     }
 
     /// Adds the row `lower ≤ Σ coef·col ≤ upper` for the next solve.
