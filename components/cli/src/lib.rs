@@ -2,3 +2,7 @@
 #![warn(missing_docs)]
 
 pub mod launch;
+pub mod run_cmd_cell;
+pub mod run_cmd_report;
+pub mod run_cmd_task;
+pub mod run_cmd_watch;

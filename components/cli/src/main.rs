@@ -5,6 +5,7 @@ mod bench;
 mod launch_cmd;
 mod model_cmd;
 mod render_cmd;
+mod run_cmd;
 mod spy;
 mod types;
 
@@ -35,6 +36,8 @@ enum Command {
     Types,
     /// Watch the bus: channel, type, count, Hz, undecodable.
     Spy(spy::Args),
+    /// Launch the cell, run one pick-and-place task, print its summary and a JSON line.
+    Run(run_cmd::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -50,5 +53,6 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Types => types::run(),
         Command::Spy(a) => spy::run(a),
+        Command::Run(a) => run_cmd::run(a),
     }
 }

@@ -1,0 +1,169 @@
+//! `tma run`: the main job — launch the cell (or attach to one), send one
+//! pick-and-place task, follow it on the bus, print a summary and, as the last
+//! line on stdout, one JSON object. Exit status 1 when the task did not finish.
+
+use anyhow::Context;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Duration;
+use tma_bus::runtime::now_utime;
+use tma_cell::scenario::{Scenario, DEFAULT_PIECES};
+use tma_cell::Cell;
+use tma_cli::launch::LaunchFile;
+use tma_cli::run_cmd_cell::{prepare, run as run_task, RunConfig};
+use tma_cli::run_cmd_task::{task_request, TaskChoice};
+use tma_cli::run_cmd_watch::{targets, Watch};
+
+/// Flags of `tma run`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The launch file naming the cell's processes
+    #[arg(long, default_value = "launch/cell.toml")]
+    launch: PathBuf,
+    /// Override the file's bridge: sim or hw
+    #[arg(long)]
+    bridge: Option<String>,
+    /// Override the file's LCM URL
+    #[arg(long)]
+    lcm_url: Option<String>,
+    /// Seed of the random task (and of RSEQ)
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// A scenario JSON file instead of a seeded task
+    #[arg(long, conflicts_with = "pieces")]
+    scenario: Option<PathBuf>,
+    /// Pieces of the seeded task
+    #[arg(long, default_value_t = DEFAULT_PIECES)]
+    pieces: usize,
+    /// bilp, r-bilp, cr-bilp, bseq, wseq or rseq
+    #[arg(long, default_value = "cr-bilp")]
+    algorithm: String,
+    /// sequential, hybrid, parallel or coordinated
+    #[arg(long, default_value = "coordinated")]
+    strategy: String,
+    /// The hybrid strategy's safe-point search: binary, linear or exponential
+    #[arg(long, default_value = "binary")]
+    safe_point: String,
+    /// default, time, distance or makespan
+    #[arg(long, default_value = "default")]
+    objective: String,
+    /// The sim bridge's speed: max, or simulated seconds per wall second (1.0 = real time)
+    #[arg(long, default_value = "max")]
+    speed: String,
+    /// Seconds the task may take from the request to done
+    #[arg(long, default_value_t = 600.0)]
+    timeout_s: f64,
+    /// Seconds the processes may take to come up
+    #[arg(long, default_value_t = 60.0)]
+    ready_timeout_s: f64,
+    /// Use a cell already running on the URL (`tma launch`) instead of launching one
+    #[arg(long)]
+    attach: bool,
+    /// Folder with cell.toml and the URDF (for the task's pieces)
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+}
+
+fn seconds(flag: &str, s: f64) -> anyhow::Result<Duration> {
+    if s.is_finite() && s > 0.0 {
+        Ok(Duration::from_secs_f64(s))
+    } else {
+        anyhow::bail!("{flag}: expected a positive number of seconds, got {s}")
+    }
+}
+
+fn check_speed(s: &str) -> anyhow::Result<()> {
+    match s.parse::<f64>() {
+        _ if s == "max" => Ok(()),
+        Ok(f) if f.is_finite() && f > 0.0 => Ok(()),
+        _ => anyhow::bail!("--speed: expected max or a positive factor such as 1.0, got {s:?}"),
+    }
+}
+
+/// Runs the task; the process exits 1 when it did not finish.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    tma_bus::runtime::init_logging("warn");
+    let choice = TaskChoice::parse(
+        &args.algorithm,
+        &args.strategy,
+        &args.safe_point,
+        &args.objective,
+        args.seed,
+    )
+    .map_err(anyhow::Error::msg)?;
+    check_speed(&args.speed)?;
+    let timeout = seconds("--timeout-s", args.timeout_s)?;
+    let ready_timeout = seconds("--ready-timeout-s", args.ready_timeout_s)?;
+    let file = LaunchFile::load(&args.launch)?;
+    let bridge = args.bridge.clone().unwrap_or_else(|| file.bridge.clone());
+    if bridge != "sim" && bridge != "hw" {
+        anyhow::bail!("--bridge: expected sim or hw, got {bridge:?}");
+    }
+    let url = args
+        .lcm_url
+        .clone()
+        .or(file.lcm_url.clone())
+        .unwrap_or_else(tma_bus::url_from_env);
+    let cell =
+        Cell::load(&args.models).with_context(|| format!("--models {}", args.models.display()))?;
+    let scenario = match &args.scenario {
+        Some(p) => Scenario::load_checked(&cell, p)?.0,
+        None => Scenario::random(&cell, args.pieces, args.seed)?,
+    };
+    let request_id = now_utime();
+    let request = task_request(&cell, &scenario, request_id, &choice, now_utime());
+    let watch = Watch::new(request.clone(), targets(&cell, &scenario));
+
+    let specs = file.selected(&bridge);
+    let expect: Vec<String> = specs.iter().map(|p| p.name.clone()).collect();
+    let scenario_file =
+        std::env::temp_dir().join(format!("tma-run-{}-{request_id}.json", std::process::id()));
+    let launch = if args.attach {
+        Vec::new()
+    } else {
+        std::fs::write(&scenario_file, scenario.to_json()).with_context(|| {
+            format!("writing the task's scenario to {}", scenario_file.display())
+        })?;
+        prepare(specs, &args.speed, &scenario_file)
+    };
+    let config = RunConfig {
+        launch,
+        expect,
+        url,
+        sim: bridge == "sim",
+        ready_timeout,
+        timeout,
+    };
+
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // A second Ctrl-C exits at once.
+        signal_hook::flag::register_conditional_shutdown(sig, 130, stop.clone())?;
+        signal_hook::flag::register(sig, stop.clone())?;
+    }
+    eprintln!(
+        "tma run: {} pieces, {} + {}, seed {}, bridge {bridge} at speed {}",
+        scenario.pieces.len(),
+        args.algorithm,
+        args.strategy,
+        args.seed,
+        args.speed
+    );
+    let result = run_task(&config, request, watch, &stop, &mut |line| {
+        eprintln!("tma run: {line}")
+    });
+    let _ = std::fs::remove_file(&scenario_file);
+    let report = result?;
+    print!("{}", report.human());
+    println!("{}", report.json());
+    if report.state != "done" {
+        eprintln!(
+            "tma run: {}: {}",
+            report.state,
+            report.error.as_deref().unwrap_or("task not done")
+        );
+        std::process::exit(1);
+    }
+    Ok(())
+}

@@ -1,0 +1,382 @@
+//! `tma run`'s driver: launch the cell (or attach to one), wait until every
+//! process is alive, send the task, follow it to the end and stop what it
+//! started.
+//!
+//! A peer that dies or falls silent, a task that does not finish in time and
+//! Ctrl-C all end the run with a [`Report`] saying so, never a hang.
+
+use crate::launch::{Launch, LaunchError, ProcessSpec};
+use crate::run_cmd_report::Report;
+use crate::run_cmd_watch::{Outcome, Watch};
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::Receiver;
+use std::time::{Duration, Instant};
+use tma_bus::{BusError, Lcm, Received};
+use tma_lcmtypes::channels;
+use tma_lcmtypes::tma::{
+    CellState, Heartbeat, Sequence, SequenceFeedback, TaskRequest, TaskStatus,
+};
+
+/// A process whose last heartbeat is older than this is taken for dead.
+pub const HEARTBEAT_SILENCE: Duration = Duration::from_secs(5);
+/// After `STATE_DONE`, how long pieces may settle before placement is judged.
+pub const SETTLE: Duration = Duration::from_millis(600);
+
+/// What to run.
+pub struct RunConfig {
+    /// Processes to start; empty with `attach`.
+    pub launch: Vec<ProcessSpec>,
+    /// Names whose heartbeats must be there (the launch file's processes).
+    pub expect: Vec<String>,
+    /// The bus.
+    pub url: String,
+    /// Whether a sim bridge publishes `CELL_STATE` (pieces and contacts).
+    pub sim: bool,
+    /// How long processes may take to come up.
+    pub ready_timeout: Duration,
+    /// How long the task may take from the request to `STATE_DONE`.
+    pub timeout: Duration,
+}
+
+/// Why a run could not even start.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The bus failed.
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    /// A process could not be started.
+    #[error(transparent)]
+    Launch(#[from] LaunchError),
+}
+
+/// Rewrites the sim bridge's `--speed`/`--seed`/`--scenario` (a bridge is
+/// recognised by its binary `tma-sim-bridge`), so its pieces are the task's;
+/// gives every process `--log warn` unless its arguments set `--log`.
+pub fn prepare(mut specs: Vec<ProcessSpec>, speed: &str, scenario_file: &Path) -> Vec<ProcessSpec> {
+    for s in specs.iter_mut() {
+        let is_sim = Path::new(&s.bin)
+            .file_name()
+            .is_some_and(|n| n == "tma-sim-bridge");
+        if is_sim {
+            for flag in ["--speed", "--seed", "--scenario"] {
+                remove_flag(&mut s.args, flag);
+            }
+            s.args.extend([
+                "--speed".into(),
+                speed.into(),
+                "--scenario".into(),
+                scenario_file.display().to_string(),
+            ]);
+        }
+        if !s
+            .args
+            .iter()
+            .any(|a| a == "--log" || a.starts_with("--log="))
+        {
+            s.args.extend(["--log".into(), "warn".into()]);
+        }
+    }
+    specs
+}
+
+/// Removes `flag VALUE` and `flag=VALUE` from `args`.
+fn remove_flag(args: &mut Vec<String>, flag: &str) {
+    let mut out = Vec::with_capacity(args.len());
+    let mut it = args.drain(..);
+    while let Some(a) = it.next() {
+        if a == flag {
+            it.next();
+        } else if !a.starts_with(&format!("{flag}=")) {
+            out.push(a);
+        }
+    }
+    drop(it);
+    *args = out;
+}
+
+struct Inboxes {
+    heartbeat: Receiver<Received<Heartbeat>>,
+    status: Receiver<Received<TaskStatus>>,
+    sequence: Receiver<Received<Sequence>>,
+    feedback: Receiver<Received<SequenceFeedback>>,
+    cell: Receiver<Received<CellState>>,
+}
+
+/// A heartbeat state of a process that works.
+fn alive(state: &str) -> bool {
+    !matches!(state, "starting" | "stopping" | "stopped")
+}
+
+/// Runs one task. `progress` gets a line per event; `stop` ends the run
+/// (Ctrl-C). Returns the report, whose `state` says how it ended.
+pub fn run(
+    config: &RunConfig,
+    request: TaskRequest,
+    mut watch: Watch,
+    stop: &AtomicBool,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Report, RunError> {
+    let started = Instant::now();
+    let mut lcm = Lcm::new(&config.url)?;
+    let ib = Inboxes {
+        heartbeat: lcm.inbox(channels::HEARTBEAT)?.1,
+        status: lcm.inbox(channels::TASK_STATUS)?.1,
+        sequence: lcm.inbox(channels::SEQUENCE)?.1,
+        feedback: lcm.inbox(channels::SEQUENCE_FEEDBACK)?.1,
+        cell: lcm.inbox(channels::CELL_STATE)?.1,
+    };
+    let mut launch = if config.launch.is_empty() {
+        None
+    } else {
+        progress(&format!(
+            "launching {} process(es) on {}",
+            config.launch.len(),
+            config.url
+        ));
+        Some(Launch::start(config.launch.clone(), &config.url)?)
+    };
+    let mut beats: HashMap<String, (Instant, String)> = HashMap::new();
+    let end = |state: &str, error: String, watch: &Watch| {
+        Ok(watch.report(state, Some(error), started.elapsed().as_secs_f64()))
+    };
+
+    // Every process alive, and the pieces where the task says.
+    let deadline = Instant::now() + config.ready_timeout;
+    loop {
+        lcm.handle_timeout(Duration::from_millis(50))?;
+        drain_heartbeats(&ib, &mut beats);
+        for c in ib.cell.try_iter() {
+            watch.on_cell_state(&c.msg);
+        }
+        if let Some((state, why)) = stopped_or_dead(stop, launch.as_mut(), "while starting") {
+            return end(state, why, &watch);
+        }
+        let missing: Vec<&str> = config
+            .expect
+            .iter()
+            .filter(|n| !beats.get(*n).is_some_and(|(_, s)| alive(s)))
+            .map(String::as_str)
+            .collect();
+        let cell_missing = config.sim && watch.cell_state().is_none();
+        if missing.is_empty() && !cell_missing {
+            break;
+        }
+        if Instant::now() >= deadline {
+            let mut what: Vec<String> = missing
+                .iter()
+                .map(|n| match beats.get(*n) {
+                    Some((_, s)) => format!("{n} (still {s:?})"),
+                    None => format!("{n} (no heartbeat)"),
+                })
+                .collect();
+            if cell_missing {
+                what.push("CELL_STATE from the sim bridge".into());
+            }
+            return end(
+                "not_ready",
+                format!(
+                    "not ready within {:.0} s on {}: {}",
+                    config.ready_timeout.as_secs_f64(),
+                    config.url,
+                    what.join(", ")
+                ),
+                &watch,
+            );
+        }
+    }
+    if let Some(c) = watch.cell_state() {
+        if let Err(e) = watch.check_start(c) {
+            return end("failed", e, &watch);
+        }
+    }
+    progress(&format!(
+        "every process is up ({}); sending task {}",
+        config.expect.join(", "),
+        request.request_id
+    ));
+
+    let sent = Instant::now();
+    lcm.publish(channels::TASK_REQUEST, &request)?;
+    let mut done_at: Option<Instant> = None;
+    loop {
+        lcm.handle_timeout(Duration::from_millis(20))?;
+        let t = sent.elapsed().as_secs_f64();
+        let mut lines = Vec::new();
+        for c in ib.cell.try_iter() {
+            lines.extend(watch.on_cell_state(&c.msg));
+        }
+        for s in ib.sequence.try_iter() {
+            lines.extend(watch.on_sequence(&s.msg));
+        }
+        for f in ib.feedback.try_iter() {
+            lines.extend(watch.on_feedback(&f.msg));
+        }
+        for s in ib.status.try_iter() {
+            lines.extend(watch.on_status(&s.msg, t));
+        }
+        for l in lines {
+            progress(&format!("[{t:6.1} s] {l}"));
+        }
+        drain_heartbeats(&ib, &mut beats);
+        match watch.outcome() {
+            Some(Outcome::Failed(e)) => {
+                let e = e.clone();
+                return end("failed", e, &watch);
+            }
+            Some(Outcome::Done) => {
+                let at = *done_at.get_or_insert_with(Instant::now);
+                if !config.sim || at.elapsed() >= SETTLE {
+                    let r = watch.report("done", None, started.elapsed().as_secs_f64());
+                    if config.sim && r.pieces_placed < r.pieces_total {
+                        let e = format!(
+                            "the global motion planner reported done, but in MuJoCo piece(s) {:?} are not at their place pose",
+                            r.pieces_not_placed
+                        );
+                        return end("failed", e, &watch);
+                    }
+                    return Ok(r);
+                }
+                continue;
+            }
+            None => {}
+        }
+        if let Some((state, why)) = stopped_or_dead(stop, launch.as_mut(), "during the task") {
+            return end(state, why, &watch);
+        }
+        let silent: Vec<String> = config
+            .expect
+            .iter()
+            .filter(|n| {
+                beats
+                    .get(*n)
+                    .is_none_or(|(at, s)| at.elapsed() > HEARTBEAT_SILENCE || !alive(s))
+            })
+            .cloned()
+            .collect();
+        if !silent.is_empty() {
+            return end(
+                "process_died",
+                format!(
+                    "no live heartbeat from {} for {:.0} s: it stopped or hangs",
+                    silent.join(", "),
+                    HEARTBEAT_SILENCE.as_secs_f64()
+                ),
+                &watch,
+            );
+        }
+        if sent.elapsed() > config.timeout {
+            return end(
+                "timeout",
+                format!(
+                    "task not done within --timeout-s {:.0}; last status: {}",
+                    config.timeout.as_secs_f64(),
+                    match watch.last_status() {
+                        "" => "none",
+                        l => l,
+                    }
+                ),
+                &watch,
+            );
+        }
+    }
+}
+
+/// Ctrl-C, or a launched process that exited: the report's state and why.
+fn stopped_or_dead(
+    stop: &AtomicBool,
+    launch: Option<&mut Launch>,
+    when: &str,
+) -> Option<(&'static str, String)> {
+    if stop.load(Ordering::Relaxed) {
+        return Some(("interrupted", format!("interrupted (Ctrl-C) {when}")));
+    }
+    let dead = launch.map(Launch::supervise).unwrap_or_default();
+    (!dead.is_empty()).then(|| {
+        let why = format!(
+            "process(es) {} exited {when} (their output is above)",
+            dead.join(", ")
+        );
+        ("process_died", why)
+    })
+}
+
+fn drain_heartbeats(ib: &Inboxes, beats: &mut HashMap<String, (Instant, String)>) {
+    for h in ib.heartbeat.try_iter() {
+        beats.insert(h.msg.name.clone(), (Instant::now(), h.msg.state.clone()));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(name: &str, bin: &str, args: &[&str]) -> ProcessSpec {
+        ProcessSpec {
+            name: name.into(),
+            bin: bin.into(),
+            args: args.iter().map(|s| s.to_string()).collect(),
+            bridge: None,
+            restart: false,
+            max_restarts: 0,
+        }
+    }
+
+    #[test]
+    fn the_sim_bridge_gets_the_task_scenario_and_speed() {
+        let specs = vec![
+            spec(
+                "sim",
+                "tma-sim-bridge",
+                &["--speed", "1.0", "--seed=4", "--models", "m"],
+            ),
+            spec(
+                "mp",
+                "tma-motion-planner",
+                &["--arm", "left", "--log", "debug"],
+            ),
+        ];
+        let out = prepare(specs, "max", Path::new("/tmp/s.json"));
+        assert_eq!(
+            out[0].args,
+            [
+                "--models",
+                "m",
+                "--speed",
+                "max",
+                "--scenario",
+                "/tmp/s.json",
+                "--log",
+                "warn"
+            ]
+        );
+        assert_eq!(out[1].args, ["--arm", "left", "--log", "debug"]);
+    }
+
+    #[test]
+    fn a_missing_process_is_named_after_the_ready_timeout() {
+        let config = RunConfig {
+            launch: Vec::new(),
+            expect: vec!["nobody-here".into()],
+            url: "memq://".into(),
+            sim: true,
+            ready_timeout: Duration::from_millis(300),
+            timeout: Duration::from_secs(1),
+        };
+        let req = TaskRequest {
+            request_id: 3,
+            ..Default::default()
+        };
+        let watch = Watch::new(req.clone(), Vec::new());
+        let t = Instant::now();
+        let r = run(&config, req, watch, &AtomicBool::new(false), &mut |_| {}).unwrap();
+        assert!(t.elapsed() < Duration::from_secs(5));
+        assert_eq!(r.state, "not_ready");
+        let e = r.error.unwrap();
+        assert!(
+            e.contains("nobody-here (no heartbeat)") && e.contains("CELL_STATE"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,415 @@
+//! What `tma run` sees of one task on the bus: the task planner's and the
+//! global motion planner's `TMA_TASK_STATUS`, CR-BILP's candidates and
+//! verdicts (`TMA_SEQUENCE` / `TMA_SEQUENCE_FEEDBACK`), and MuJoCo's view in
+//! `CELL_STATE` (arm–arm contacts, where the pieces are).
+//!
+//! [`Watch`] is fed decoded messages and answers with progress lines; it does
+//! no I/O, so its rules are unit-tested. [`Watch::report`] turns what it saw
+//! into the [`Report`](crate::run_cmd_report::Report) printed at the end.
+
+use crate::run_cmd_report::{ContactEpisode, Report};
+use crate::run_cmd_task::{ALGORITHMS, OBJECTIVES, SAFE_POINTS, STRATEGIES};
+use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
+use tma_cell::scenario::Scenario;
+use tma_cell::Cell;
+use tma_lcmtypes::tma::{CellState, Contact, Sequence, SequenceFeedback, TaskRequest, TaskStatus};
+
+/// A piece counts as placed within this distance of its place pose, m.
+pub const PLACE_TOLERANCE_M: f64 = 0.02;
+/// … and within this yaw of it (modulo a half turn: a box looks the same), rad.
+pub const PLACE_TOLERANCE_YAW: f64 = 10.0 * std::f64::consts::PI / 180.0;
+/// Before the task, a piece must lie this near its pick pose, m.
+pub const PICK_TOLERANCE_M: f64 = 0.02;
+
+/// Where one piece of the task starts and must end (world frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Target {
+    /// Bus id (1-based scenario order).
+    pub id: i32,
+    /// Scenario name.
+    pub name: String,
+    /// Pick (x, y, yaw).
+    pub pick: [f64; 3],
+    /// Place (x, y, yaw).
+    pub place: [f64; 3],
+    /// Height of the piece's centre resting on the table, m.
+    pub z: f64,
+}
+
+/// The targets of `scenario` in `cell`, numbered as on the bus.
+pub fn targets(cell: &Cell, scenario: &Scenario) -> Vec<Target> {
+    let z = cell.table_top() + 0.5 * cell.piece_size().z;
+    scenario
+        .pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| Target {
+            id: i as i32 + 1,
+            name: p.id.clone(),
+            pick: [p.pick.x, p.pick.y, p.pick.yaw],
+            place: [p.place.x, p.place.y, p.place.yaw],
+            z,
+        })
+        .collect()
+}
+
+/// How a task ended, as far as the bus says.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// `STATE_DONE`.
+    Done,
+    /// `STATE_FAILED` or `STATE_CANCELLED`, with the error the status gave.
+    Failed(String),
+}
+
+/// Everything seen about one request.
+pub struct Watch {
+    request: TaskRequest,
+    targets: Vec<Target>,
+    tp_plan: Option<Value>,
+    tp_planning_ms: Option<f64>,
+    gmp_status: Option<TaskStatus>,
+    outcome: Option<Outcome>,
+    last_line: String,
+    executing_since_s: Option<f64>,
+    candidates: BTreeSet<i32>,
+    verdicts: BTreeMap<i32, SequenceFeedback>,
+    final_sequence: Option<Sequence>,
+    contacts: Vec<ContactEpisode>,
+    in_contact: bool,
+    cell: Option<CellState>,
+    exec_sim_start: Option<f64>,
+    exec_sim_end: Option<f64>,
+}
+
+impl Watch {
+    /// Watches `request`, whose pieces are `targets`.
+    pub fn new(request: TaskRequest, targets: Vec<Target>) -> Self {
+        Self {
+            request,
+            targets,
+            tp_plan: None,
+            tp_planning_ms: None,
+            gmp_status: None,
+            outcome: None,
+            last_line: String::new(),
+            executing_since_s: None,
+            candidates: BTreeSet::new(),
+            verdicts: BTreeMap::new(),
+            final_sequence: None,
+            contacts: Vec::new(),
+            in_contact: false,
+            cell: None,
+            exec_sim_start: None,
+            exec_sim_end: None,
+        }
+    }
+
+    /// The outcome once a final status arrived.
+    pub fn outcome(&self) -> Option<&Outcome> {
+        self.outcome.as_ref()
+    }
+
+    /// The last progress line from a task status ("" before the first).
+    pub fn last_status(&self) -> &str {
+        &self.last_line
+    }
+
+    /// The latest `CELL_STATE`, if any.
+    pub fn cell_state(&self) -> Option<&CellState> {
+        self.cell.as_ref()
+    }
+
+    /// A task status; `t_s` is the wall time since the request was sent.
+    pub fn on_status(&mut self, s: &TaskStatus, t_s: f64) -> Option<String> {
+        if s.request_id != self.request.request_id || self.outcome.is_some() {
+            return None;
+        }
+        let json: Option<Value> = serde_json::from_str(&s.result_json).ok();
+        let is_tp_plan = json.as_ref().is_some_and(|j| j.get("algorithm").is_some());
+        if is_tp_plan {
+            self.tp_plan = json;
+            self.tp_planning_ms = Some(s.planning_ms);
+        } else if s.state >= TaskStatus::STATE_EXECUTING || s.state == TaskStatus::STATE_VERIFYING {
+            self.gmp_status = Some(s.clone());
+        }
+        if s.state == TaskStatus::STATE_EXECUTING && self.executing_since_s.is_none() {
+            self.executing_since_s = Some(t_s);
+            self.exec_sim_start = self.cell.as_ref().map(|c| c.sim_time_s);
+        }
+        match s.state {
+            TaskStatus::STATE_DONE => {
+                self.outcome = Some(Outcome::Done);
+                self.exec_sim_end = self.cell.as_ref().map(|c| c.sim_time_s);
+            }
+            TaskStatus::STATE_FAILED | TaskStatus::STATE_CANCELLED => {
+                let why = if s.error.is_empty() {
+                    s.message.clone()
+                } else {
+                    s.error.clone()
+                };
+                self.outcome = Some(Outcome::Failed(why));
+            }
+            _ => {}
+        }
+        let mut line = format!("{}: {}", state_name(s.state), s.message);
+        if s.state == TaskStatus::STATE_EXECUTING || s.state == TaskStatus::STATE_DONE {
+            line += &format!(
+                " ({:.0} %, {}/{} pieces, {:.1} s executed)",
+                100.0 * s.progress,
+                s.pieces_placed,
+                s.pieces_total,
+                s.executed_s
+            );
+        }
+        if !s.error.is_empty() {
+            line += &format!(": {}", s.error);
+        }
+        if line == self.last_line {
+            return None;
+        }
+        self.last_line = line.clone();
+        Some(line)
+    }
+
+    /// A sequence from the task planner (candidate or final).
+    pub fn on_sequence(&mut self, s: &Sequence) -> Option<String> {
+        if s.request_id != self.request.request_id {
+            return None;
+        }
+        if s.kind == Sequence::KIND_CANDIDATE {
+            if !self.candidates.insert(s.iteration) {
+                return None;
+            }
+            return Some(format!(
+                "CR-BILP iteration {}: candidate {} (estimated {:.1} s) sent for verification",
+                s.iteration,
+                sequence_text(s),
+                s.estimated_total_s
+            ));
+        }
+        self.final_sequence = Some(s.clone());
+        let colliding = if s.kind == Sequence::KIND_FINAL_COLLIDING {
+            " (limits reached: it collides)"
+        } else {
+            ""
+        };
+        Some(format!(
+            "final sequence {}{colliding}: estimated total {:.1} s, makespan {:.1} s",
+            sequence_text(s),
+            s.estimated_total_s,
+            s.makespan_s
+        ))
+    }
+
+    /// A collision verdict from the global motion planner.
+    pub fn on_feedback(&mut self, f: &SequenceFeedback) -> Option<String> {
+        if f.request_id != self.request.request_id || self.verdicts.contains_key(&f.iteration) {
+            return None;
+        }
+        self.verdicts.insert(f.iteration, f.clone());
+        let verdict = if !f.error.is_empty() {
+            format!("not verified: {}", f.error)
+        } else if f.collision_free {
+            format!("collision-free (min distance {:.3} m)", f.min_distance_m)
+        } else {
+            format!(
+                "collision in round {} at {:.2} s: {} {} – {} {}",
+                f.round, f.time_s, f.arm_a, f.link_a, f.arm_b, f.link_b
+            )
+        };
+        Some(format!("CR-BILP iteration {}: {verdict}", f.iteration))
+    }
+
+    /// A `CELL_STATE` from the sim bridge: arm–arm contacts start or end.
+    pub fn on_cell_state(&mut self, c: &CellState) -> Option<String> {
+        let arm_arm: Vec<&Contact> = c
+            .contacts
+            .iter()
+            .filter(|k| k.kind == Contact::KIND_ARM_ARM)
+            .collect();
+        let line = match (arm_arm.first(), self.in_contact) {
+            (Some(k), false) => {
+                self.contacts.push(ContactEpisode {
+                    sim_time_s: c.sim_time_s,
+                    body_a: k.body_a.clone(),
+                    body_b: k.body_b.clone(),
+                    max_depth_m: 0.0,
+                });
+                Some(format!(
+                    "arm–arm contact {} – {} at sim time {:.2} s",
+                    k.body_a, k.body_b, c.sim_time_s
+                ))
+            }
+            _ => None,
+        };
+        if let Some(e) = self.contacts.last_mut().filter(|_| !arm_arm.is_empty()) {
+            for k in &arm_arm {
+                e.max_depth_m = e.max_depth_m.max(k.depth_m);
+            }
+        }
+        self.in_contact = !arm_arm.is_empty();
+        self.cell = Some(c.clone());
+        line
+    }
+
+    /// Checks that the cell's pieces lie at the task's pick poses (a bridge
+    /// started with another scenario would make the plan meaningless).
+    pub fn check_start(&self, c: &CellState) -> Result<(), String> {
+        for t in &self.targets {
+            let Some(p) = c.pieces.iter().find(|p| p.id == t.id) else {
+                return Err(format!(
+                    "CELL_STATE has no piece with id {} ({:?}); the bridge's scenario has fewer pieces than the task",
+                    t.id, t.name
+                ));
+            };
+            let d = (p.pose.position[0] - t.pick[0]).hypot(p.pose.position[1] - t.pick[1]);
+            if d > PICK_TOLERANCE_M {
+                return Err(format!(
+                    "piece {} ({:?}) lies at ({:.3}, {:.3}), {:.3} m from the task's pick ({:.3}, {:.3}); the bridge was started with another scenario (pass the same --seed/--scenario)",
+                    t.id, t.name, p.pose.position[0], p.pose.position[1], d, t.pick[0], t.pick[1]
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Which pieces lie at their place pose in `c` (resting, not held).
+    pub fn placed(&self, c: &CellState) -> Vec<(i32, bool)> {
+        self.targets
+            .iter()
+            .map(|t| {
+                let ok = c.pieces.iter().find(|p| p.id == t.id).is_some_and(|p| {
+                    let [x, y, z] = p.pose.position;
+                    let d = (x - t.place[0]).hypot(y - t.place[1]).hypot(z - t.z);
+                    let yaw_err = half_turn_error(yaw_of(&p.pose.quaternion) - t.place[2]);
+                    p.held_by.is_empty() && d <= PLACE_TOLERANCE_M && yaw_err <= PLACE_TOLERANCE_YAW
+                });
+                (t.id, ok)
+            })
+            .collect()
+    }
+
+    /// The report of the task so far; `state` and `error` say how it ended.
+    pub fn report(&self, state: &str, error: Option<String>, wall_s: f64) -> Report {
+        let gmp = self.gmp_status.as_ref();
+        let gmp_json: Option<Value> = gmp.and_then(|s| serde_json::from_str(&s.result_json).ok());
+        let placed = self.cell.as_ref().map(|c| self.placed(c));
+        let tp = self.tp_plan.as_ref();
+        let verdict_count = |free: bool| {
+            self.verdicts
+                .values()
+                .filter(|f| f.error.is_empty() && f.collision_free == free)
+                .count()
+        };
+        Report {
+            request_id: self.request.request_id,
+            state: state.to_string(),
+            error,
+            algorithm: tp
+                .and_then(|j| j["algorithm"].as_str().map(str::to_string))
+                .unwrap_or_else(|| ALGORITHMS.name(self.request.algorithm)),
+            strategy: gmp_json
+                .as_ref()
+                .and_then(|j| j["strategy"].as_str().map(str::to_string))
+                .unwrap_or_else(|| STRATEGIES.name(self.request.strategy)),
+            safe_point: SAFE_POINTS.name(self.request.safe_point),
+            objective: OBJECTIVES.name(self.request.objective),
+            sequence: self.final_sequence.as_ref().map(sequence_json),
+            sequence_collides: self
+                .final_sequence
+                .as_ref()
+                .map(|s| s.kind == Sequence::KIND_FINAL_COLLIDING),
+            predicted_collisions: gmp_json
+                .as_ref()
+                .and_then(|j| j.get("predicted_collisions").cloned()),
+            makespan_s: gmp_json.as_ref().and_then(makespan_of),
+            planning_ms: self.executing_since_s.map(|t| 1e3 * t),
+            tp_planning_ms: self.tp_planning_ms,
+            gmp_planning_ms: gmp.map(|s| s.planning_ms),
+            executed_s: gmp.map(|s| s.executed_s),
+            executed_sim_s: self
+                .exec_sim_start
+                .zip(self.exec_sim_end)
+                .map(|(a, b)| b - a),
+            arm_arm_contacts: self.contacts.len(),
+            contacts: self.contacts.clone(),
+            pieces_placed: placed
+                .as_ref()
+                .map_or(0, |v| v.iter().filter(|(_, ok)| *ok).count()),
+            pieces_total: self.targets.len(),
+            pieces_not_placed: placed
+                .map(|v| v.iter().filter(|(_, ok)| !ok).map(|(id, _)| *id).collect())
+                .unwrap_or_else(|| self.targets.iter().map(|t| t.id).collect()),
+            placed_seen_by: if self.cell.is_some() {
+                "mujoco"
+            } else {
+                "none"
+            }
+            .to_string(),
+            gmp_pieces_placed: gmp.map(|s| s.pieces_placed),
+            iterations: self.final_sequence.as_ref().map(|s| s.iteration),
+            candidates: self.candidates.len(),
+            colliding_candidates: verdict_count(false),
+            collision_free_candidates: verdict_count(true),
+            wall_s,
+        }
+    }
+}
+
+/// The planned execution makespan in the GMP's result (`execution.makespan_s`, else `makespan_s`).
+fn makespan_of(j: &Value) -> Option<f64> {
+    j.pointer("/execution/makespan_s")
+        .or_else(|| j.get("makespan_s"))
+        .and_then(Value::as_f64)
+}
+
+fn state_name(state: i8) -> &'static str {
+    match state {
+        TaskStatus::STATE_RECEIVED => "received",
+        TaskStatus::STATE_SEQUENCING => "sequencing",
+        TaskStatus::STATE_VERIFYING => "verifying",
+        TaskStatus::STATE_PLANNING => "planning",
+        TaskStatus::STATE_EXECUTING => "executing",
+        TaskStatus::STATE_DONE => "done",
+        TaskStatus::STATE_FAILED => "failed",
+        TaskStatus::STATE_CANCELLED => "cancelled",
+        _ => "unknown state",
+    }
+}
+
+/// `{"left": [ids…], "right": […]}` of a sequence message.
+pub fn sequence_json(s: &Sequence) -> Value {
+    Value::Object(
+        s.arms
+            .iter()
+            .map(|a| (a.arm.clone(), Value::from(a.piece_ids.clone())))
+            .collect(),
+    )
+}
+
+fn sequence_text(s: &Sequence) -> String {
+    let arms: Vec<String> = s
+        .arms
+        .iter()
+        .map(|a| format!("{} {:?}", a.arm, a.piece_ids))
+        .collect();
+    arms.join(", ")
+}
+
+/// The yaw of a (w, x, y, z) quaternion.
+fn yaw_of(q: &[f64; 4]) -> f64 {
+    let [w, x, y, z] = *q;
+    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
+}
+
+/// |angle| folded into [0, π/2]: the error of a yaw modulo a half turn.
+fn half_turn_error(a: f64) -> f64 {
+    let r = a.rem_euclid(std::f64::consts::PI);
+    r.min(std::f64::consts::PI - r)
+}
+
+#[cfg(test)]
+#[path = "run_cmd_watch_tests.rs"]
+mod tests;
