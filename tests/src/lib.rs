@@ -7,7 +7,10 @@
 //!   fails; children also die with the test process via `PR_SET_PDEATHSIG`).
 //! * [`Recorder`]: records every message on the URL in a background thread,
 //!   and waits for heartbeats or any message a test expects.
+//! * [`lcm_log`]: reads the log files `lcm-logger` writes.
 #![warn(missing_docs)]
+
+pub mod lcm_log;
 
 use std::collections::HashMap;
 use std::os::unix::process::CommandExt;
@@ -87,13 +90,23 @@ impl Processes {
     /// Starts `binary args…` with `LCM_DEFAULT_URL` and `--lcm-url` set to this test's URL.
     /// `label` names its log files (`label.out`, `label.err`).
     pub fn spawn(&mut self, label: &str, binary: &str, args: &[&str]) -> &mut Child {
+        let mut cmd = Command::new(bin(binary));
+        cmd.args(args).arg("--lcm-url").arg(&self.url);
+        self.start(label, binary, cmd)
+    }
+
+    /// Starts any `program args…` (e.g. `lcm-logger`) with `LCM_DEFAULT_URL`
+    /// set to this test's URL but no `--lcm-url` appended; logs as [`Processes::spawn`].
+    pub fn spawn_program(&mut self, label: &str, program: &str, args: &[&str]) -> &mut Child {
+        let mut cmd = Command::new(program);
+        cmd.args(args);
+        self.start(label, program, cmd)
+    }
+
+    fn start(&mut self, label: &str, binary: &str, mut cmd: Command) -> &mut Child {
         let out = std::fs::File::create(self.logs.join(format!("{label}.out"))).expect("log file");
         let err = std::fs::File::create(self.logs.join(format!("{label}.err"))).expect("log file");
-        let mut cmd = Command::new(bin(binary));
-        cmd.args(args)
-            .arg("--lcm-url")
-            .arg(&self.url)
-            .env("LCM_DEFAULT_URL", &self.url)
+        cmd.env("LCM_DEFAULT_URL", &self.url)
             .stdin(Stdio::null())
             .stdout(out)
             .stderr(err);
