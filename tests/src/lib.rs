@@ -14,7 +14,7 @@ pub mod lcm_log;
 
 use std::collections::HashMap;
 use std::os::unix::process::CommandExt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -92,6 +92,17 @@ impl Processes {
     pub fn spawn(&mut self, label: &str, binary: &str, args: &[&str]) -> &mut Child {
         let mut cmd = Command::new(bin(binary));
         cmd.args(args).arg("--lcm-url").arg(&self.url);
+        self.start(label, binary, cmd)
+    }
+
+    /// Like [`Processes::spawn`], with `dir` as the working directory (a
+    /// binary whose files are relative to the repository root, e.g. `tma run`).
+    pub fn spawn_in(&mut self, dir: &Path, label: &str, binary: &str, args: &[&str]) -> &mut Child {
+        let mut cmd = Command::new(bin(binary));
+        cmd.current_dir(dir)
+            .args(args)
+            .arg("--lcm-url")
+            .arg(&self.url);
         self.start(label, binary, cmd)
     }
 

@@ -72,6 +72,7 @@ pub struct Watch {
     gmp_status: Option<TaskStatus>,
     outcome: Option<Outcome>,
     last_line: String,
+    last_key: String,
     executing_since_s: Option<f64>,
     candidates: BTreeSet<i32>,
     verdicts: BTreeMap<i32, SequenceFeedback>,
@@ -94,6 +95,7 @@ impl Watch {
             gmp_status: None,
             outcome: None,
             last_line: String::new(),
+            last_key: String::new(),
             executing_since_s: None,
             candidates: BTreeSet::new(),
             verdicts: BTreeMap::new(),
@@ -153,22 +155,25 @@ impl Watch {
             }
             _ => {}
         }
-        let mut line = format!("{}: {}", state_name(s.state), s.message);
-        if s.state == TaskStatus::STATE_EXECUTING || s.state == TaskStatus::STATE_DONE {
-            line += &format!(
-                " ({:.0} %, {}/{} pieces, {:.1} s executed)",
-                100.0 * s.progress,
-                s.pieces_placed,
-                s.pieces_total,
-                s.executed_s
-            );
-        }
+        let state = state_name(s.state);
+        let mut line = if s.message.starts_with(state) {
+            s.message.clone()
+        } else {
+            format!("{state}: {}", s.message)
+        };
         if !s.error.is_empty() {
             line += &format!(": {}", s.error);
         }
-        if line == self.last_line {
+        // While executing, a line per piece placed rather than per status.
+        let key = if s.state == TaskStatus::STATE_EXECUTING {
+            format!("executing {}", s.pieces_placed)
+        } else {
+            line.clone()
+        };
+        if key == self.last_key {
             return None;
         }
+        self.last_key = key;
         self.last_line = line.clone();
         Some(line)
     }

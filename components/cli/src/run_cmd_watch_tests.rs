@@ -218,14 +218,16 @@ fn statuses_of_both_planners_make_the_report() {
         0.5,
     );
     w.on_cell_state(&cell(10.0, vec![], false));
-    let line = w
-        .on_status(&status(TaskStatus::STATE_EXECUTING, ""), 0.8)
-        .unwrap();
-    assert!(line.contains("2/2 pieces"), "{line}");
+    let mut s = status(TaskStatus::STATE_EXECUTING, "");
+    s.message = "executing: 1.0 of 3.4 s planned".into();
+    assert_eq!(
+        w.on_status(&s, 0.8).as_deref(),
+        Some("executing: 1.0 of 3.4 s planned")
+    );
+    s.message = "executing: 2.0 of 3.4 s planned".into();
     assert!(
-        w.on_status(&status(TaskStatus::STATE_EXECUTING, ""), 0.9)
-            .is_none(),
-        "unchanged lines are not repeated"
+        w.on_status(&s, 0.9).is_none(),
+        "a line per piece placed, not per status"
     );
     w.on_cell_state(&cell(
         13.5,
