@@ -133,7 +133,7 @@ impl Watch {
         if is_tp_plan {
             self.tp_plan = json;
             self.tp_planning_ms = Some(s.planning_ms);
-        } else if s.state >= TaskStatus::STATE_EXECUTING || s.state == TaskStatus::STATE_VERIFYING {
+        } else if self.from_gmp(s, json.as_ref()) {
             self.gmp_status = Some(s.clone());
         }
         if s.state == TaskStatus::STATE_EXECUTING && self.executing_since_s.is_none() {
@@ -176,6 +176,16 @@ impl Watch {
         self.last_key = key;
         self.last_line = line.clone();
         Some(line)
+    }
+
+    /// Whether a status is the GMP's: executing or done, its plan summary, or
+    /// any after it started executing (both planners send `STATE_FAILED`).
+    fn from_gmp(&self, s: &TaskStatus, json: Option<&Value>) -> bool {
+        matches!(
+            s.state,
+            TaskStatus::STATE_EXECUTING | TaskStatus::STATE_DONE
+        ) || json.is_some_and(|j| j.get("strategy").is_some())
+            || self.gmp_status.is_some()
     }
 
     /// A sequence from the task planner (candidate or final).

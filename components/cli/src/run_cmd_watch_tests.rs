@@ -302,4 +302,8 @@ fn a_failed_status_carries_its_error() {
     assert_eq!(r.pieces_placed, 0);
     assert_eq!(r.pieces_not_placed, vec![1, 2]);
     assert_eq!(r.placed_seen_by, "none");
+    assert_eq!(
+        r.executed_s, None,
+        "the task planner's failure is not the GMP's report"
+    );
 }
