@@ -30,13 +30,29 @@ fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
-/// Runs `tma run` on `url` for one combination; its JSON line, or why there is none.
+/// Runs `tma run` on `url` for one combination; its JSON line when it
+/// succeeded, or why it did not.
 fn run_cell(
     procs: &mut Processes,
     label: &str,
     algorithm: &str,
     strategy: &str,
 ) -> Result<Value, String> {
+    let (code, report, stderr) = run_report(procs, label, algorithm, strategy)?;
+    if code != Some(0) {
+        return Err(format!("exit {code:?}: {report}\nstderr:\n{stderr}"));
+    }
+    Ok(report)
+}
+
+/// Runs `tma run` for one combination: its exit code, JSON line and the tail
+/// of its standard error; `Err` when there is no JSON line.
+fn run_report(
+    procs: &mut Processes,
+    label: &str,
+    algorithm: &str,
+    strategy: &str,
+) -> Result<(Option<i32>, Value, String), String> {
     let args = [
         "run",
         "--launch",
@@ -77,13 +93,7 @@ fn run_cell(
                 tail(procs.stderr_of(label))
             )
         })?;
-    if code != Some(0) {
-        return Err(format!(
-            "exit {code:?}: {report}\nstderr:\n{}",
-            tail(procs.stderr_of(label))
-        ));
-    }
-    Ok(report)
+    Ok((code, report, tail(procs.stderr_of(label))))
 }
 
 /// What every run must show; `Err` lists what it did not.
@@ -171,15 +181,28 @@ fn every_strategy(algorithm: &str) {
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 
-// BILP ignores reachability and minimises distance, so it needs every arc's
-// distance; over the bus the motion planners send negative distances for
-// motions their arm cannot make, which the task planner turns into NaN and
-// refuses (`distance.home_to_pick … is NaN`) on every seed tried (0–12), as a
-// piece one arm cannot reach is the rule in this cell.
+/// BILP minimises distance and ignores reachability (the paper's BILP; the
+/// motion planners send straight-line distances for motions their arm cannot
+/// make). In this cell most pieces are one-arm pieces, so its sequence gives
+/// an arm a piece it cannot reach on every seed tried (0–8): the task must
+/// fail before anything moves, naming the arm, the piece and why.
 #[test]
-#[ignore = "task planner: BILP over the bus fails on unreachable (NaN) distances"]
-fn bilp_every_strategy() {
-    every_strategy("bilp");
+fn bilp_unreachable_assignment_fails_before_anything_moves() {
+    let url = unique_url();
+    let mut procs = Processes::new("whole_cell-bilp", &url);
+    let (code, r, stderr) =
+        run_report(&mut procs, "bilp", "bilp", "hybrid").unwrap_or_else(|e| panic!("{e}"));
+    assert_ne!(code, Some(0), "{r}");
+    let error = r["error"].as_str().unwrap_or_default();
+    assert!(
+        r["state"] == "failed"
+            && error.contains("cannot plan the motion to the")
+            && error.contains("of piece")
+            && error.contains("unreachable"),
+        "{r}\n{stderr}"
+    );
+    assert_eq!(r["pieces_placed"], 0, "{r}");
+    assert!(r["executed_s"].is_null(), "nothing moved: {r}");
 }
 
 #[test]

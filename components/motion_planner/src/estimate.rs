@@ -21,7 +21,10 @@
 //! final configuration**, bit for bit.
 //!
 //! `distance(u → v)` is the length of the TCP's path over the same legs, m
-//! (the BILP objective).
+//! (the BILP objective). Where the arm cannot make the motion it is the
+//! straight-line distance between the two nodes' TCP positions: the paper's
+//! BILP ranks every arc by distance, reachable or not (reachability is in
+//! `reach` and `time_s`).
 
 use crate::error::{PlanError, Result};
 use crate::planner::{MotionPlanner, NodeMotion, NodeSpec};
@@ -34,8 +37,9 @@ pub struct Estimates {
     pub reach: Vec<std::result::Result<(), PlanError>>,
     /// `time_s[u][v]`, s; `None` when u or v is unreachable or no clear transfer exists.
     pub time_s: Vec<Vec<Option<f64>>>,
-    /// `distance_m[u][v]`, m; `None` exactly where `time_s` is.
-    pub distance_m: Vec<Vec<Option<f64>>>,
+    /// `distance_m[u][v]`, m: the TCP path length where `time_s` has a
+    /// motion, else the straight-line TCP distance between the nodes.
+    pub distance_m: Vec<Vec<f64>>,
 }
 
 /// The estimate of one arc.
@@ -53,14 +57,24 @@ impl MotionPlanner {
         let motions: Vec<Result<Arc<NodeMotion>>> = nodes.iter().map(|n| self.node(n)).collect();
         let n = nodes.len();
         let mut time_s = vec![vec![None; n]; n];
-        let mut distance_m = vec![vec![None; n]; n];
+        let home = self.arm().fk_tcp(&self.arm().home).p;
+        let at: Vec<_> = nodes
+            .iter()
+            .map(|s| match s.kind {
+                crate::planner::NodeKind::Home => home,
+                _ => s.pose.p,
+            })
+            .collect();
+        let mut distance_m: Vec<Vec<f64>> = (0..n)
+            .map(|u| (0..n).map(|v| (at[u] - at[v]).norm()).collect())
+            .collect();
         for (u, mu) in motions.iter().enumerate() {
             let Ok(mu) = mu else { continue };
             for (v, mv) in motions.iter().enumerate() {
                 let Ok(mv) = mv else { continue };
                 if let Ok(a) = self.arc(mu, mv) {
                     time_s[u][v] = Some(a.time_s);
-                    distance_m[u][v] = Some(a.distance_m);
+                    distance_m[u][v] = a.distance_m;
                 }
             }
         }

@@ -264,13 +264,12 @@ impl Service {
                         reason: r.as_ref().err().map(|e| e.to_string()).unwrap_or_default(),
                     })
                     .collect();
-                let flat = |m: &Vec<Vec<Option<f64>>>| {
-                    m.iter()
-                        .map(|row| row.iter().map(|x| x.unwrap_or(-1.0)).collect())
-                        .collect()
-                };
-                reply.time_s = flat(&est.time_s);
-                reply.distance_m = flat(&est.distance_m);
+                reply.time_s = est
+                    .time_s
+                    .iter()
+                    .map(|row| row.iter().map(|x| x.unwrap_or(-1.0)).collect())
+                    .collect();
+                reply.distance_m = est.distance_m.clone();
             }
         }
         reply.compute_ms = began.elapsed().as_secs_f64() * 1e3;

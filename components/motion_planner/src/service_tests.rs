@@ -63,8 +63,11 @@ fn estimate_reply_echoes_the_id_and_marks_unreachable_nodes() {
     );
     assert_eq!(r.time_s[0][0], 0.0, "home to home is idle");
     assert!(r.time_s[0][1] > 0.0 && r.time_s[1][3] > r.time_s[0][1] * 0.1);
-    assert!((0..4)
-        .all(|u| r.time_s[u][2] == -1.0 && r.time_s[2][u] == -1.0 && r.distance_m[u][2] == -1.0));
+    assert!((0..4).all(|u| r.time_s[u][2] == -1.0 && r.time_s[2][u] == -1.0));
+    assert!(
+        (0..4).all(|u| u == 2 || r.distance_m[u][2] > 0.0),
+        "an unreachable node still has straight-line distances (BILP ranks every arc)"
+    );
     assert!(
         r.distance_m[1][3] > 0.2,
         "a TCP path of at least the lift, 0.4 m across and the descend"

@@ -48,7 +48,8 @@ pub struct NodeMatrices {
     pub reachable: Vec<bool>,
     /// `time_s[u][v]`, s; `None` where the arm cannot move from u to v.
     pub time_s: Vec<Vec<Option<f64>>>,
-    /// `distance_m[u][v]`, m (BILP); `None` exactly where `time_s` is.
+    /// `distance_m[u][v]`, m (BILP): every arc, reachable or not (the motion
+    /// planners send the straight-line distance where no motion exists).
     pub distance_m: Vec<Vec<Option<f64>>>,
 }
 
