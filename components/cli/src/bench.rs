@@ -26,6 +26,7 @@ fn all() -> Vec<Bench> {
     v.extend(tma_cell::benches());
     v.extend(tma_sim_bridge::benches());
     v.extend(tma_motion_planner::benches());
+    v.extend(tma_task_planner::benches());
     v.extend(tma_global_motion_planner::benches());
     v
 }

@@ -2,3 +2,5 @@
 #![warn(missing_docs)]
 
 pub mod launch;
+pub mod pipeline;
+pub mod pipeline_report;

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 mod bench;
 mod launch_cmd;
 mod model_cmd;
+mod plan_cmd;
 mod render_cmd;
 mod spy;
 mod types;
@@ -27,6 +28,8 @@ enum Command {
     Model(model_cmd::ModelArgs),
     /// Print a seeded random scenario, or check a scenario file against the cell.
     Scenario(model_cmd::ScenarioArgs),
+    /// Plan a task in process: estimates, task planner, optionally a GMP strategy.
+    Plan(plan_cmd::Args),
     /// Render PNG frames of the cell (offscreen) for a scenario.
     Render(render_cmd::Args),
     /// Run the project's benchmarks and print a table of medians.
@@ -46,6 +49,7 @@ fn main() -> anyhow::Result<()> {
         Command::Launch(a) => launch_cmd::run(a),
         Command::Model(a) => model_cmd::run_model(a),
         Command::Scenario(a) => model_cmd::run_scenario(a),
+        Command::Plan(a) => plan_cmd::run(a),
         Command::Render(a) => render_cmd::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Types => types::run(),
