@@ -1,6 +1,11 @@
 //! The library behind the `tma` command line, so tests drive the same code.
 #![warn(missing_docs)]
 
+pub mod experiment;
+pub mod experiment_figures;
+pub mod experiment_run;
+pub mod experiment_stats;
+pub mod experiment_tables;
 pub mod launch;
 pub mod pipeline;
 pub mod pipeline_report;

@@ -30,6 +30,8 @@ enum Command {
     Scenario(model_cmd::ScenarioArgs),
     /// Plan a task in process: estimates, task planner, optionally a GMP strategy.
     Plan(plan_cmd::Args),
+    /// The paper's Section 4 experiment in process: tables, CSV and figures.
+    Experiment(tma_cli::experiment::Args),
     /// Render PNG frames of the cell (offscreen) for a scenario.
     Render(render_cmd::Args),
     /// Run the project's benchmarks and print a table of medians.
@@ -50,6 +52,7 @@ fn main() -> anyhow::Result<()> {
         Command::Model(a) => model_cmd::run_model(a),
         Command::Scenario(a) => model_cmd::run_scenario(a),
         Command::Plan(a) => plan_cmd::run(a),
+        Command::Experiment(a) => tma_cli::experiment::main(a),
         Command::Render(a) => render_cmd::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Types => types::run(),

@@ -1,0 +1,215 @@
+//! `tma experiment`: the paper's Section 4 on our cell, in process. Seeded
+//! random configurations run in parallel (rayon), each through every
+//! algorithm variant and strategy ([`crate::experiment_run`]); the results go
+//! to `DIR/results.csv`, `DIR/tables.md` and `DIR/figures/`.
+
+use crate::experiment_figures::{box_plot_svg, write_png};
+use crate::experiment_run::{csv_rows, run_config, ConfigResult, CSV_HEADER, VARIANTS};
+use crate::experiment_tables::tables;
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+use tma_cell::Cell;
+use tma_global_motion_planner::{SafePointSearch, Strategy};
+
+/// What one experiment does.
+#[derive(Clone, Debug)]
+pub struct ExperimentOptions {
+    /// Folder with cell.toml and the URDF.
+    pub models: PathBuf,
+    /// Configurations.
+    pub configs: usize,
+    /// Seed of configuration 0; configuration i uses `seed + i`.
+    pub seed: u64,
+    /// Pieces per configuration.
+    pub pieces: usize,
+    /// The hybrid strategy's safe-point search.
+    pub safe_point: SafePointSearch,
+    /// The strategies executed (none: sequences and collision checks only).
+    pub strategies: Vec<Strategy>,
+    /// Where the results go.
+    pub out: PathBuf,
+    /// Show a progress bar on standard error.
+    pub progress: bool,
+}
+
+/// What the run took and what it wrote.
+#[derive(Clone, Debug)]
+pub struct ExperimentSummary {
+    /// Wall time of the configurations, s.
+    pub wall_s: f64,
+    /// Configurations that could not be set up.
+    pub failed: usize,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+fn write(path: &Path, text: &str, files: &mut Vec<PathBuf>) -> anyhow::Result<()> {
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    files.push(path.to_path_buf());
+    Ok(())
+}
+
+/// The figure number of a strategy (the paper's 7–9; 10 is ours).
+fn figure_number(s: Strategy) -> usize {
+    match s {
+        Strategy::Sequential => 7,
+        Strategy::Hybrid => 8,
+        Strategy::Parallel => 9,
+        Strategy::Coordinated => 10,
+    }
+}
+
+/// Runs the experiment and writes its files.
+pub fn run(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
+    let cell = Arc::new(Cell::load(&o.models)?);
+    let figures = o.out.join("figures");
+    std::fs::create_dir_all(&figures).with_context(|| format!("creating {}", figures.display()))?;
+    let strategies = &o.strategies;
+    let bar = if o.progress {
+        ProgressBar::new(o.configs as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} configurations, ETA {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let t = Instant::now();
+    let results: Vec<ConfigResult> = (0..o.configs)
+        .into_par_iter()
+        .map(|i| {
+            let r = run_config(
+                &cell,
+                i,
+                o.seed + i as u64,
+                o.pieces,
+                strategies,
+                o.safe_point,
+            );
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    let wall_s = t.elapsed().as_secs_f64();
+    let mut files = Vec::new();
+    let mut csv = String::from(CSV_HEADER);
+    csv.push('\n');
+    for r in &results {
+        for row in csv_rows(r) {
+            csv.push_str(&row);
+            csv.push('\n');
+        }
+    }
+    write(&o.out.join("results.csv"), &csv, &mut files)?;
+    let header = format!(
+        "{} configurations of {} pieces, seeds {}..{}, cell `{}`, safe point {}; {:.1} s wall on {} threads.",
+        o.configs,
+        o.pieces,
+        o.seed,
+        o.seed + o.configs as u64,
+        o.models.display(),
+        o.safe_point.name(),
+        wall_s,
+        rayon::current_num_threads()
+    );
+    write(
+        &o.out.join("tables.md"),
+        &tables(&results, strategies, &header),
+        &mut files,
+    )?;
+    for &s in strategies {
+        let series: Vec<(String, Vec<f64>)> = VARIANTS
+            .iter()
+            .enumerate()
+            .map(|(v, (label, ..))| {
+                let xs = results
+                    .iter()
+                    .filter_map(|c| c.runs.get(v))
+                    .flat_map(|r| r.executions.iter().filter(|e| e.strategy == s))
+                    .map(|e| e.makespan_s)
+                    .filter(|x| x.is_finite())
+                    .collect();
+                (label.to_string(), xs)
+            })
+            .collect();
+        let n = figure_number(s);
+        let title = format!(
+            "Figure {n}: executed total time per algorithm, {} strategy",
+            s.name()
+        );
+        let svg = box_plot_svg(&title, "total time, s", &series);
+        let stem = figures.join(format!("figure{n}_{}", s.name()));
+        write(&stem.with_extension("svg"), &svg, &mut files)?;
+        let png = stem.with_extension("png");
+        write_png(&svg, &png)?;
+        files.push(png);
+    }
+    Ok(ExperimentSummary {
+        wall_s,
+        failed: results.iter().filter(|c| c.error.is_some()).count(),
+        files,
+    })
+}
+
+/// Flags of `tma experiment`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Folder with cell.toml and the URDF
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// Number of random configurations
+    #[arg(long, default_value_t = 1000)]
+    configs: usize,
+    /// Seed of the first configuration (configuration i: seed + i)
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Pieces per configuration
+    #[arg(long, default_value_t = tma_cell::scenario::DEFAULT_PIECES)]
+    pieces: usize,
+    /// The hybrid strategy's safe-point search: linear, binary or exponential
+    #[arg(long, default_value = "binary")]
+    safe_point: SafePointSearch,
+    /// Strategies to execute, comma-separated; `none` for sequences and collision checks only
+    #[arg(long, value_delimiter = ',', default_value = "sequential,hybrid,parallel,coordinated", value_parser = parse_strategy)]
+    strategies: Vec<Option<Strategy>>,
+    /// Output folder (results.csv, tables.md, figures/)
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// A strategy name, or `none`.
+fn parse_strategy(s: &str) -> Result<Option<Strategy>, String> {
+    match s {
+        "none" => Ok(None),
+        s => s.parse().map(Some),
+    }
+}
+
+/// Runs `tma experiment` and prints where the results are.
+pub fn main(args: Args) -> anyhow::Result<()> {
+    let summary = run(&ExperimentOptions {
+        models: args.models,
+        configs: args.configs,
+        seed: args.seed,
+        pieces: args.pieces,
+        safe_point: args.safe_point,
+        strategies: args.strategies.into_iter().flatten().collect(),
+        out: args.out,
+        progress: true,
+    })?;
+    println!(
+        "{} configurations in {:.1} s ({} could not be set up)",
+        args.configs, summary.wall_s, summary.failed
+    );
+    for f in &summary.files {
+        println!("{}", f.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,242 @@
+//! `tables.md`: the paper's Section 4 tables on our cell, with the paper's
+//! numbers (DESIGN.md) beside ours where it reports them.
+
+use crate::experiment_run::{ConfigResult, VariantRun, VARIANTS};
+use crate::experiment_stats::{mean, wilcoxon};
+use std::fmt::Write;
+use tma_global_motion_planner::Strategy;
+
+/// The paper's Table 4 (mean total s): (label, sequential, hybrid, parallel).
+const PAPER_TABLE4: [(&str, [Option<f64>; 3]); 4] = [
+    ("r-bilp", [Some(59.93), Some(41.31), Some(38.32)]),
+    ("cr-bilp", [None, Some(36.33), Some(36.33)]),
+    ("rseq", [Some(61.32), Some(43.45), Some(40.16)]),
+    ("wseq", [Some(62.81), Some(44.55), Some(41.22)]),
+];
+
+/// The paper's Table 1 sequence calculation times, ms.
+const PAPER_TABLE1: [(&str, &str); 3] = [
+    ("bilp", "4.43"),
+    ("r-bilp", "4.81"),
+    ("cr-bilp", "4.87 + 1128 check"),
+];
+
+fn variant(label: &str) -> usize {
+    VARIANTS.iter().position(|v| v.0 == label).unwrap_or(0)
+}
+
+fn runs<'a>(results: &'a [ConfigResult], label: &str) -> Vec<&'a VariantRun> {
+    let v = variant(label);
+    results
+        .iter()
+        .filter_map(|c| c.runs.get(v))
+        .filter(|r| r.error.is_none())
+        .collect()
+}
+
+fn executed(r: &VariantRun, s: Strategy) -> Option<f64> {
+    r.executions
+        .iter()
+        .find(|e| e.strategy == s)
+        .map(|e| e.makespan_s)
+        .filter(|x| x.is_finite())
+}
+
+fn fmt(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.2}")
+    } else {
+        "–".into()
+    }
+}
+
+/// Share of configurations whose R-BILP sequence collides (of those checked).
+pub fn rbilp_collision_share(results: &[ConfigResult]) -> (usize, usize) {
+    let rs = runs(results, "r-bilp");
+    let checked: Vec<bool> = rs.iter().filter_map(|r| r.collision_free).collect();
+    (checked.iter().filter(|f| !**f).count(), checked.len())
+}
+
+fn table1(out: &mut String, results: &[ConfigResult]) {
+    let _ = writeln!(
+        out,
+        "## Table 1: sequence calculation and collision check times\n"
+    );
+    let _ = writeln!(out, "| algorithm | sequence ms (mean) | sequence ms (median) | collision check ms (mean) | iterations (mean) | paper ms |");
+    let _ = writeln!(out, "|---|---|---|---|---|---|");
+    for (label, ..) in VARIANTS {
+        let rs = runs(results, label);
+        let mut seq: Vec<f64> = rs.iter().map(|r| r.sequence_ms).collect();
+        seq.sort_by(f64::total_cmp);
+        let check: Vec<f64> = rs.iter().map(|r| r.collision_check_ms).collect();
+        let it: Vec<f64> = rs.iter().map(|r| r.iterations as f64).collect();
+        let paper = PAPER_TABLE1
+            .iter()
+            .find(|p| p.0 == label)
+            .map_or("", |p| p.1);
+        let _ = writeln!(
+            out,
+            "| {label} | {:.3} | {:.3} | {:.2} | {:.2} | {paper} |",
+            mean(&seq),
+            crate::experiment_stats::quantile(&seq, 0.5),
+            mean(&check),
+            mean(&it)
+        );
+    }
+    let est: Vec<f64> = results
+        .iter()
+        .map(|c| c.estimate_ms)
+        .filter(|x| x.is_finite())
+        .collect();
+    let _ = writeln!(out, "\nBoth motion planners' estimates (every arc of the task graph): mean {:.1} ms per configuration.\n", mean(&est));
+}
+
+fn section42(out: &mut String, results: &[ConfigResult]) {
+    let _ = writeln!(
+        out,
+        "## Section 4.2: estimated total time against the enumerated baselines\n"
+    );
+    let _ = writeln!(out, "RSEQ×500: the mean of 500 random feasible sequences per configuration. Improvement = (baseline − ours) / baseline; Wilcoxon signed-rank test over the configurations (two-sided, normal approximation).\n");
+    let _ = writeln!(
+        out,
+        "| ours | baseline | ours mean s | baseline mean s | improvement | W+ | n | z | p |"
+    );
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|");
+    let ok: Vec<&ConfigResult> = results.iter().filter(|c| c.error.is_none()).collect();
+    let total = |c: &ConfigResult, label: &str| {
+        c.runs
+            .get(variant(label))
+            .map_or(f64::NAN, |r| r.estimated_total_s)
+    };
+    for ours in ["r-bilp", "cr-bilp"] {
+        for base in ["bseq", "wseq", "rseq", "rseq×500"] {
+            let (a, b): (Vec<f64>, Vec<f64>) = ok
+                .iter()
+                .map(|c| {
+                    let b = if base == "rseq×500" {
+                        c.random_mean_s
+                    } else {
+                        total(c, base)
+                    };
+                    (total(c, ours), b)
+                })
+                .filter(|(a, b)| a.is_finite() && b.is_finite())
+                .unzip();
+            let (ma, mb) = (mean(&a), mean(&b));
+            let w = wilcoxon(&a, &b);
+            let _ = writeln!(
+                out,
+                "| {ours} | {base} | {} | {} | {:.1} % | {:.1} | {} | {:.2} | {:.3e} |",
+                fmt(ma),
+                fmt(mb),
+                100.0 * (mb - ma) / mb,
+                w.w_plus,
+                w.n,
+                w.z,
+                w.p
+            );
+        }
+    }
+    let _ = writeln!(out);
+}
+
+fn tables23(out: &mut String, results: &[ConfigResult]) {
+    for (n, s) in [(2, Strategy::Hybrid), (3, Strategy::Parallel)] {
+        let _ = writeln!(
+            out,
+            "## Table {n}: collision / no collision × two / three processes, {} strategy\n",
+            s.name()
+        );
+        let _ = writeln!(out, "Cells: configurations (share of all) and their mean executed total time, s. Paper (R-BILP): 46.6 % collide; CR-BILP: 0 %.\n");
+        let _ = writeln!(out, "| algorithm | 2 proc. collision | 2 proc. no collision | 3 proc. collision | 3 proc. no collision |");
+        let _ = writeln!(out, "|---|---|---|---|---|");
+        for label in ["r-bilp", "cr-bilp", "r-bilp/makespan", "cr-bilp/makespan"] {
+            let rs = runs(results, label);
+            let total = rs.len().max(1) as f64;
+            let mut row = format!("| {label} ");
+            for rounds in [2, 3] {
+                for collides in [true, false] {
+                    let cell: Vec<f64> = rs
+                        .iter()
+                        .filter(|r| r.rounds == rounds && r.collision_free == Some(!collides))
+                        .filter_map(|r| executed(r, s))
+                        .collect();
+                    let _ = write!(
+                        row,
+                        "| {} ({:.1} %) {} s ",
+                        cell.len(),
+                        100.0 * cell.len() as f64 / total,
+                        fmt(mean(&cell))
+                    );
+                }
+            }
+            let _ = writeln!(out, "{row}|");
+        }
+        let _ = writeln!(out);
+    }
+}
+
+fn table4(out: &mut String, results: &[ConfigResult], strategies: &[Strategy]) {
+    let _ = writeln!(
+        out,
+        "## Table 4: mean executed total time per algorithm × strategy, s\n"
+    );
+    let _ = writeln!(out, "Paper values in brackets (sequential / hybrid / parallel); coordinated and the makespan objective are ours.\n");
+    let mut head = "| algorithm |".to_string();
+    for s in strategies {
+        let _ = write!(head, " {} |", s.name());
+    }
+    let _ = writeln!(out, "{head} best vs sequential |");
+    let _ = writeln!(out, "|---|{}---|", "---|".repeat(strategies.len()));
+    for (label, ..) in VARIANTS {
+        let rs = runs(results, label);
+        let paper = PAPER_TABLE4.iter().find(|p| p.0 == label).map(|p| p.1);
+        let mut row = format!("| {label} |");
+        let mut means = Vec::new();
+        for s in strategies {
+            let xs: Vec<f64> = rs.iter().filter_map(|r| executed(r, *s)).collect();
+            let m = mean(&xs);
+            means.push((*s, m));
+            let p = match (paper, *s) {
+                (Some(p), Strategy::Sequential) => p[0],
+                (Some(p), Strategy::Hybrid) => p[1],
+                (Some(p), Strategy::Parallel) => p[2],
+                _ => None,
+            };
+            let _ = write!(
+                row,
+                " {}{} |",
+                fmt(m),
+                p.map_or(String::new(), |p| format!(" ({p:.2})"))
+            );
+        }
+        let seq = means
+            .iter()
+            .find(|m| m.0 == Strategy::Sequential)
+            .map_or(f64::NAN, |m| m.1);
+        let best = means
+            .iter()
+            .filter(|m| m.0 != Strategy::Sequential)
+            .map(|m| m.1)
+            .fold(f64::NAN, f64::min);
+        let _ = writeln!(out, "{row} {:.1} % |", 100.0 * (seq - best) / seq);
+    }
+    let _ = writeln!(out);
+}
+
+/// The whole `tables.md`.
+pub fn tables(results: &[ConfigResult], strategies: &[Strategy], header: &str) -> String {
+    let mut out = format!("# Experiment results\n\n{header}\n\n");
+    let (colliding, checked) = rbilp_collision_share(results);
+    let failed = results.iter().filter(|c| c.error.is_some()).count();
+    let _ = writeln!(
+        out,
+        "**Calibration:** the R-BILP sequence collides under simultaneous execution in {colliding} of {checked} configurations ({:.1} %; paper 46.6 %, target 30–60 %). Configurations that could not be set up: {failed}.\n",
+        100.0 * colliding as f64 / checked.max(1) as f64
+    );
+    table1(&mut out, results);
+    section42(&mut out, results);
+    tables23(&mut out, results);
+    table4(&mut out, results, strategies);
+    out
+}
