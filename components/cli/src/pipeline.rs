@@ -100,22 +100,21 @@ fn node_specs(cell: &Cell, pieces: &[PieceTask]) -> Vec<NodeSpec> {
     nodes
 }
 
-/// BILP ranks every arc by distance, reachable or not (the paper's BILP has
-/// no reachability), so where the planner has no motion the straight-line
-/// TCP distance between the nodes stands in. Reachability is still read from
-/// the times, so R-BILP and the baselines are unaffected.
-fn fill_distances(arm: &Arm, nodes: &[NodeSpec], distance_m: &mut [Vec<Option<f64>>]) {
+/// BILP's distances: the straight-line TCP distance between the nodes, for
+/// every arc, reachable or not (the paper's BILP knows neither reachability
+/// nor motions). The planner's path lengths exist only for reachable arcs and
+/// are longer than straight lines, so mixing the two would steer BILP towards
+/// the arcs it cannot make. Reachability is still read from the times, so
+/// R-BILP and the baselines are unaffected.
+fn straight_line_distances(arm: &Arm, nodes: &[NodeSpec]) -> Vec<Vec<Option<f64>>> {
     let at = |n: &NodeSpec| match n.kind {
         NodeKind::Home => arm.fk_tcp(&arm.home).p,
         _ => n.pose.p,
     };
-    for (u, row) in distance_m.iter_mut().enumerate() {
-        for (v, d) in row.iter_mut().enumerate() {
-            if d.is_none() {
-                *d = Some((at(&nodes[u]) - at(&nodes[v])).norm());
-            }
-        }
-    }
+    nodes
+        .iter()
+        .map(|u| nodes.iter().map(|v| Some((at(u) - at(v)).norm())).collect())
+        .collect()
 }
 
 impl Task {
@@ -151,13 +150,11 @@ impl Task {
                     .map(|r| r.as_ref().err().map(|e| e.to_string()))
                     .collect(),
             );
-            let mut distance_m = est.distance_m;
-            fill_distances(arm, &nodes, &mut distance_m);
             matrices.push(NodeMatrices {
                 arm: arm.name.clone(),
                 reachable: est.reach.iter().map(Result::is_ok).collect(),
                 time_s: est.time_s,
-                distance_m,
+                distance_m: straight_line_distances(arm, &nodes),
             });
         }
         let estimate_ms = t.elapsed().as_secs_f64() * 1e3;
