@@ -20,11 +20,12 @@
 //! `u → v` equals the duration of the plan of the motion to v started at u's
 //! final configuration**, bit for bit.
 //!
-//! `distance(u → v)` is the length of the TCP's path over the same legs, m
-//! (the BILP objective). Where the arm cannot make the motion it is the
-//! straight-line distance between the two nodes' TCP positions: the paper's
-//! BILP ranks every arc by distance, reachable or not (reachability is in
-//! `reach` and `time_s`).
+//! `distance(u → v)`, the BILP objective, is the straight-line distance
+//! between the two nodes' TCP positions, for every arc, reachable or not: the
+//! paper's BILP knows neither reachability nor motions (that is what R-BILP
+//! adds). Path lengths would exist only for the arcs the arm can make and are
+//! longer than straight lines, so mixing the two would steer BILP towards the
+//! arcs it cannot make. [`ArcEstimate::distance_m`] is the TCP path length.
 
 use crate::error::{PlanError, Result};
 use crate::planner::{MotionPlanner, NodeMotion, NodeSpec};
@@ -37,8 +38,7 @@ pub struct Estimates {
     pub reach: Vec<std::result::Result<(), PlanError>>,
     /// `time_s[u][v]`, s; `None` when u or v is unreachable or no clear transfer exists.
     pub time_s: Vec<Vec<Option<f64>>>,
-    /// `distance_m[u][v]`, m: the TCP path length where `time_s` has a
-    /// motion, else the straight-line TCP distance between the nodes.
+    /// `distance_m[u][v]`: the straight-line TCP distance between the nodes, m.
     pub distance_m: Vec<Vec<f64>>,
 }
 
@@ -65,7 +65,7 @@ impl MotionPlanner {
                 _ => s.pose.p,
             })
             .collect();
-        let mut distance_m: Vec<Vec<f64>> = (0..n)
+        let distance_m: Vec<Vec<f64>> = (0..n)
             .map(|u| (0..n).map(|v| (at[u] - at[v]).norm()).collect())
             .collect();
         for (u, mu) in motions.iter().enumerate() {
@@ -74,7 +74,6 @@ impl MotionPlanner {
                 let Ok(mv) = mv else { continue };
                 if let Ok(a) = self.arc(mu, mv) {
                     time_s[u][v] = Some(a.time_s);
-                    distance_m[u][v] = a.distance_m;
                 }
             }
         }

@@ -69,8 +69,9 @@ fn estimate_reply_echoes_the_id_and_marks_unreachable_nodes() {
         "an unreachable node still has straight-line distances (BILP ranks every arc)"
     );
     assert!(
-        r.distance_m[1][3] > 0.2,
-        "a TCP path of at least the lift, 0.4 m across and the descend"
+        (r.distance_m[1][3] - 0.1f64.hypot(0.4)).abs() < 1e-9,
+        "BILP's distance is the straight line between the grasps: {}",
+        r.distance_m[1][3]
     );
     assert!(r.encode().is_ok());
 }

@@ -49,7 +49,7 @@ pub struct NodeMatrices {
     /// `time_s[u][v]`, s; `None` where the arm cannot move from u to v.
     pub time_s: Vec<Vec<Option<f64>>>,
     /// `distance_m[u][v]`, m (BILP): every arc, reachable or not (the motion
-    /// planners send the straight-line distance where no motion exists).
+    /// planners send straight-line node distances).
     pub distance_m: Vec<Vec<Option<f64>>>,
 }
 
