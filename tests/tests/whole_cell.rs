@@ -38,7 +38,7 @@ fn run_cell(
     algorithm: &str,
     strategy: &str,
 ) -> Result<Value, String> {
-    let (code, report, stderr) = run_report(procs, label, algorithm, strategy)?;
+    let (code, report, stderr) = run_report(procs, label, SEED, algorithm, strategy)?;
     if code != Some(0) {
         return Err(format!("exit {code:?}: {report}\nstderr:\n{stderr}"));
     }
@@ -50,6 +50,7 @@ fn run_cell(
 fn run_report(
     procs: &mut Processes,
     label: &str,
+    seed: &str,
     algorithm: &str,
     strategy: &str,
 ) -> Result<(Option<i32>, Value, String), String> {
@@ -60,7 +61,7 @@ fn run_report(
         "--bridge",
         "sim",
         "--seed",
-        SEED,
+        seed,
         "--algorithm",
         algorithm,
         "--strategy",
@@ -181,17 +182,21 @@ fn every_strategy(algorithm: &str) {
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 
-/// BILP minimises distance and ignores reachability (the paper's BILP; the
-/// motion planners send straight-line distances for motions their arm cannot
-/// make). In this cell most pieces are one-arm pieces, so its sequence gives
-/// an arm a piece it cannot reach on every seed tried (0–8): the task must
-/// fail before anything moves, naming the arm, the piece and why.
+#[test]
+fn bilp_every_strategy() {
+    every_strategy("bilp");
+}
+
+/// BILP minimises straight-line distances and ignores reachability (the
+/// paper's BILP). Seed 0's BILP sequence gives the left arm a piece it cannot
+/// reach (`tma plan --seed 0 --algorithm bilp` says `valid: false`): the task
+/// must fail before anything moves, naming the arm, the piece and why.
 #[test]
 fn bilp_unreachable_assignment_fails_before_anything_moves() {
     let url = unique_url();
-    let mut procs = Processes::new("whole_cell-bilp", &url);
+    let mut procs = Processes::new("whole_cell-bilp-invalid", &url);
     let (code, r, stderr) =
-        run_report(&mut procs, "bilp", "bilp", "hybrid").unwrap_or_else(|e| panic!("{e}"));
+        run_report(&mut procs, "bilp", "0", "bilp", "hybrid").unwrap_or_else(|e| panic!("{e}"));
     assert_ne!(code, Some(0), "{r}");
     let error = r["error"].as_str().unwrap_or_default();
     assert!(
