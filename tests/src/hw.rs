@@ -1,0 +1,98 @@
+//! What the hardware bridge's process tests (`tests/tests/hw_*.rs`) share:
+//! the emulated gripper started on a free port, the trajectories and gripper
+//! commands they send, and the check that commands never jump.
+
+use crate::{bin, Processes};
+use std::time::{Duration, Instant};
+use tma_hw_bridge::limits::JointLimits;
+use tma_lcmtypes::drake::LcmtIiwaCommand;
+use tma_lcmtypes::tma::{GripperCommand, JointTrajectory};
+
+/// Starts `tma-robotiq-emu --bind 127.0.0.1:0 args…` as `label` (a Modbus
+/// TCP server, no bus process) and returns the address it printed.
+pub fn spawn_gripper_emu(p: &mut Processes, label: &str, args: &[&str]) -> String {
+    let mut a = vec!["--bind", "127.0.0.1:0"];
+    a.extend_from_slice(args);
+    p.spawn_program(label, &bin("tma-robotiq-emu").to_string_lossy(), &a);
+    let end = Instant::now() + Duration::from_secs(30);
+    loop {
+        let out = p.stdout_of(label);
+        if let Some(addr) = out.lines().find_map(|l| l.strip_prefix("listening on ")) {
+            return addr.to_string();
+        }
+        assert!(
+            Instant::now() < end,
+            "{label} did not start: {}",
+            p.stderr_of(label)
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A rest-to-rest move of `arm` from `from` to `to` in `dur` s (three
+/// samples: the ends at rest, the mid-point at the cubic's 1.5 × mean
+/// velocity), to start at `start_utime` (0: at once).
+pub fn segment(
+    id: i64,
+    arm: &str,
+    from: &[f64],
+    to: &[f64],
+    dur: f64,
+    start_utime: i64,
+) -> JointTrajectory {
+    let mid: Vec<f64> = from.iter().zip(to).map(|(a, b)| 0.5 * (a + b)).collect();
+    let vmid: Vec<f64> = from
+        .iter()
+        .zip(to)
+        .map(|(a, b)| 1.5 * (b - a) / dur)
+        .collect();
+    JointTrajectory {
+        utime: tma_bus::runtime::now_utime(),
+        trajectory_id: id,
+        arm: arm.into(),
+        start_utime,
+        num_points: 3,
+        num_joints: 7,
+        time_s: vec![0.0, dur / 2.0, dur],
+        position: vec![from.to_vec(), mid, to.to_vec()],
+        velocity: vec![vec![0.0; 7], vmid, vec![0.0; 7]],
+    }
+}
+
+/// Gripper command `id` for `arm`: `action` at full speed and half force.
+pub fn gripper_command(id: i64, arm: &str, action: i8) -> GripperCommand {
+    GripperCommand {
+        utime: tma_bus::runtime::now_utime(),
+        command_id: id,
+        arm: arm.into(),
+        action,
+        position: 0.0,
+        speed: 1.0,
+        force: 0.5,
+    }
+}
+
+/// Asserts that no two consecutive commands move a joint more than the
+/// bridge's default per-cycle bound (velocity limit × 7.5 ms), and that
+/// their driver times increase.
+pub fn assert_no_jumps(cmds: &[LcmtIiwaCommand]) {
+    let step = JointLimits::iiwa14().velocity.map(|v| v * 0.0075);
+    for w in cmds.windows(2) {
+        for (j, (a, b)) in w[0]
+            .joint_position
+            .iter()
+            .zip(&w[1].joint_position)
+            .enumerate()
+        {
+            let d = (b - a).abs();
+            assert!(
+                d <= step[j % 7] + 1e-12,
+                "joint {j} jumped {d} rad between commands"
+            );
+        }
+        assert!(
+            w[1].utime > w[0].utime,
+            "one command per status, in driver time"
+        );
+    }
+}
