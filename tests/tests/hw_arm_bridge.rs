@@ -1,47 +1,43 @@
-//! The bridge against the emulated drake-iiwa-driver, as separate processes
-//! on a udpm URL of their own: execution, start-up rules, and every hold and
-//! refusal reported with its reason on ARM_STATUS_LEFT.
+//! The hardware bridge against the emulated drake-iiwa-driver, as separate
+//! processes on a udpm URL of their own per test: execution, start-up rules,
+//! and every hold and refusal reported with its reason on ARM_STATUS_LEFT.
 
-mod common;
-
-use common::{bus, Procs, Recorder};
 use std::time::{Duration, Instant};
 use tma_hw_bridge::limits::JointLimits;
 use tma_hw_bridge::trajectory::Trajectory;
+use tma_integration_tests::{hw, unique_url, Processes, Recorder};
 use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
 use tma_lcmtypes::tma::{ArmStatus, Estop, Heartbeat, JointTrajectory};
 
-const BRIDGE: &str = env!("CARGO_BIN_EXE_tma-hw-bridge");
-const DRIVER: &str = env!("CARGO_BIN_EXE_tma-iiwa-driver-emu");
+const BRIDGE: &str = "tma-hw-bridge";
+const DRIVER: &str = "tma-iiwa-driver-emu";
 const LONG: Duration = Duration::from_secs(30);
 
-/// Driver emulator and bridge on one URL; the bridge's stale limit is
-/// generous unless a test is about it (the machine may be loaded).
-fn cell(test: &str, bridge_args: &[&str]) -> (Procs, Recorder, Vec<f64>) {
-    let mut p = Procs::new(test);
-    let rec = Recorder::start(&p.url);
-    p.spawn("driver", DRIVER, &[], true);
+/// Driver emulator and bridge on a URL of their own; the bridge's stale
+/// limit is generous unless a test is about it (the machine may be loaded).
+fn cell(test: &str, bridge_args: &[&str]) -> (Processes, Recorder, Vec<f64>) {
+    let url = unique_url();
+    let mut p = Processes::new(test, &url);
+    let rec = Recorder::start(&url);
+    p.spawn("driver", DRIVER, &[]);
     let mut args = vec!["--stale-after-s", "0.5"];
     args.extend_from_slice(bridge_args);
-    p.spawn("bridge", BRIDGE, &args, true);
+    p.spawn("bridge", BRIDGE, &args);
     // Commanding has begun once a command came back and the status says IDLE.
     let s = rec
-        .wait::<ArmStatus>("ARM_STATUS_LEFT", LONG, |s| {
-            s.num_joints == 7 && rec_commanding(&rec)
+        .wait_for::<ArmStatus>("ARM_STATUS_LEFT", LONG, |s| {
+            s.num_joints == 7 && rec.count("IIWA_COMMAND") > 0
         })
         .unwrap_or_else(|| {
             panic!(
-                "bridge never reported the left arm; logs in {}",
-                p.logs.display()
+                "bridge never reported the left arm: {}",
+                p.stderr_of("bridge")
             )
         });
     (p, rec, s.position)
 }
 
-fn rec_commanding(rec: &Recorder) -> bool {
-    rec.count("IIWA_COMMAND") > 0
-}
-
+/// A move of the left arm from `from` by `moves` (joint, offset) in `dur` s.
 fn traj(
     id: i64,
     from: &[f64],
@@ -53,56 +49,50 @@ fn traj(
     for (j, d) in moves {
         to[*j] += d;
     }
-    let mid: Vec<f64> = from.iter().zip(&to).map(|(a, b)| 0.5 * (a + b)).collect();
-    // Mid-point velocity of the rest-to-rest cubic: 1.5 × distance / duration.
-    let vmid: Vec<f64> = from
-        .iter()
-        .zip(&to)
-        .map(|(a, b)| 1.5 * (b - a) / dur)
-        .collect();
-    JointTrajectory {
-        utime: tma_bus::runtime::now_utime(),
-        trajectory_id: id,
-        arm: "left".into(),
-        start_utime,
-        num_points: 3,
-        num_joints: 7,
-        time_s: vec![0.0, dur / 2.0, dur],
-        position: vec![from.to_vec(), mid, to],
-        velocity: vec![vec![0.0; 7], vmid, vec![0.0; 7]],
-    }
+    hw::segment(id, "left", from, &to, dur, start_utime)
 }
 
 /// Publishes `msg` (again each second: it is refused while a hold or the
 /// start-up window lasts) until a status for it satisfies `pred`.
-fn send_until(
-    url: &str,
-    rec: &Recorder,
-    msg: &JointTrajectory,
-    pred: impl Fn(&ArmStatus) -> bool,
-) -> bool {
-    let lcm = bus(url);
-    let end = Instant::now() + LONG;
-    while Instant::now() < end {
-        lcm.publish("ARM_TRAJECTORY_LEFT", msg).unwrap();
-        let hit = rec.wait::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(1), |s| {
-            s.trajectory_id == msg.trajectory_id && pred(s)
-        });
-        if hit.is_some() {
-            return true;
-        }
-    }
-    false
+fn send_until(rec: &Recorder, msg: &JointTrajectory, pred: impl Fn(&ArmStatus) -> bool) -> bool {
+    rec.publish_until(
+        "ARM_TRAJECTORY_LEFT",
+        msg,
+        Duration::from_secs(1),
+        "ARM_STATUS_LEFT",
+        LONG,
+        |s: &ArmStatus| s.trajectory_id == msg.trajectory_id && pred(s),
+    )
+    .is_some()
+}
+
+/// Sends trajectory `id`, a 6 s move of joint 0 from `start`, and waits
+/// until the bridge executes it.
+fn start_slow_move(rec: &Recorder, id: i64, start: &[f64]) {
+    rec.publish("ARM_TRAJECTORY_LEFT", &traj(id, start, &[(0, 0.4)], 6.0, 0));
+    status_where(rec, |s| {
+        s.trajectory_id == id && s.state == ArmStatus::STATE_EXECUTING
+    })
+    .expect("accepted");
+}
+
+/// Sends trajectory `id`, a small move from `from`, and asserts that the
+/// bridge refuses it saying `why`.
+fn assert_refused(rec: &Recorder, id: i64, from: &[f64], why: &str) {
+    rec.publish("ARM_TRAJECTORY_LEFT", &traj(id, from, &[(0, 0.05)], 1.0, 0));
+    let s = status_where(rec, |s| s.trajectory_id == id).expect("answered");
+    assert_eq!(s.state, ArmStatus::STATE_REFUSED);
+    assert!(s.message.contains(why), "{}", s.message);
 }
 
 fn status_where(rec: &Recorder, pred: impl Fn(&ArmStatus) -> bool) -> Option<ArmStatus> {
-    rec.wait::<ArmStatus>("ARM_STATUS_LEFT", LONG, pred)
+    rec.wait_for::<ArmStatus>("ARM_STATUS_LEFT", LONG, pred)
 }
 
 #[test]
 fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
     let (mut p, rec, start) = cell("execute", &[]);
-    let statuses = rec.all::<LcmtIiwaStatus>("IIWA_STATUS");
+    let statuses = rec.decoded::<LcmtIiwaStatus>("IIWA_STATUS");
     assert_eq!(
         statuses[0].utime, -1,
         "the emulator starts unsynchronised, as the driver does"
@@ -112,7 +102,7 @@ fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
         .find(|s| s.utime > 0)
         .cloned()
         .expect("synchronised");
-    let first_cmd = rec.all::<LcmtIiwaCommand>("IIWA_COMMAND")[0].clone();
+    let first_cmd = rec.decoded::<LcmtIiwaCommand>("IIWA_COMMAND")[0].clone();
     assert!(
         first_cmd.utime - first_status.utime >= 250_000,
         "first command {} µs after the first status",
@@ -127,7 +117,7 @@ fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
 
     let msg = traj(11, &start, &[(0, 0.3), (3, -0.2)], 1.5, 0);
     let expected = Trajectory::from_msg(&msg, "left", &JointLimits::iiwa14(), 600.0).unwrap();
-    bus(&p.url).publish("ARM_TRAJECTORY_LEFT", &msg).unwrap();
+    rec.publish("ARM_TRAJECTORY_LEFT", &msg);
     status_where(&rec, |s| {
         s.trajectory_id == 11 && s.state == ArmStatus::STATE_EXECUTING
     })
@@ -142,8 +132,8 @@ fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
     let at_rest = status_where(&rec, |s| (s.position[3] - (start[3] - 0.2)).abs() < 1e-6);
     assert!(at_rest.is_some(), "the arm got there");
 
-    let cmds = rec.all::<LcmtIiwaCommand>("IIWA_COMMAND");
-    common::assert_no_jumps(&cmds);
+    let cmds = rec.decoded::<LcmtIiwaCommand>("IIWA_COMMAND");
+    hw::assert_no_jumps(&cmds);
     // t = 0 is the last command still at the start; later ones follow the curve.
     let moving = cmds
         .iter()
@@ -161,17 +151,20 @@ fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
     }
     assert!(worst < 0.02, "setpoints left the trajectory by {worst} rad");
     assert!(
-        p.running("driver"),
+        p.is_running("driver"),
         "driver emulator aborted: {}",
-        p.stderr("driver")
+        p.stderr_of("driver")
     );
-    assert!(p.running("bridge"), "bridge died: {}", p.stderr("bridge"));
+    assert!(
+        p.is_running("bridge"),
+        "bridge died: {}",
+        p.stderr_of("bridge")
+    );
 }
 
 #[test]
 fn bad_trajectories_are_refused_with_the_reason_and_nothing_moves() {
     let (mut p, rec, start) = cell("refuse", &[]);
-    let lcm = bus(&p.url);
     let mut away = start.clone();
     away[1] += 0.2;
     let now = tma_bus::runtime::now_utime();
@@ -192,7 +185,7 @@ fn bad_trajectories_are_refused_with_the_reason_and_nothing_moves() {
     ];
     for (msg, why) in cases {
         let id = msg.trajectory_id;
-        lcm.publish("ARM_TRAJECTORY_LEFT", &msg).unwrap();
+        rec.publish("ARM_TRAJECTORY_LEFT", &msg);
         let s = status_where(&rec, |s| {
             s.trajectory_id == id && s.state == ArmStatus::STATE_REFUSED
         })
@@ -211,32 +204,30 @@ fn bad_trajectories_are_refused_with_the_reason_and_nothing_moves() {
         "TMA_ESTOP",
         "TMA_HEARTBEAT",
     ] {
-        lcm.publish_raw(ch, &[0xde, 0xad, 0xbe, 0xef]).unwrap();
+        rec.publish_raw(ch, &[0xde, 0xad, 0xbe, 0xef]);
     }
     rec.clear();
     let s = status_where(&rec, |s| s.num_joints == 7).expect("still reporting");
     assert_eq!(s.commanded, start);
-    assert!(p.running("bridge"), "{}", p.stderr("bridge"));
+    assert!(p.is_running("bridge"), "{}", p.stderr_of("bridge"));
     let end = Instant::now() + LONG;
-    while !p.stderr("bridge").contains("IIWA_STATUS dropped") && Instant::now() < end {
+    while !p.stderr_of("bridge").contains("IIWA_STATUS dropped") && Instant::now() < end {
         std::thread::sleep(Duration::from_millis(20));
     }
     assert!(
-        p.stderr("bridge").contains("IIWA_STATUS dropped"),
+        p.stderr_of("bridge").contains("IIWA_STATUS dropped"),
         "garbage status logged"
     );
-    assert!(p.running("driver"), "{}", p.stderr("driver"));
+    assert!(p.is_running("driver"), "{}", p.stderr_of("driver"));
 }
 
 #[test]
 fn an_estop_holds_refuses_and_releases() {
     let (mut p, rec, start) = cell("estop", &[]);
-    let lcm = bus(&p.url);
-    lcm.publish(
+    rec.publish(
         "ARM_TRAJECTORY_LEFT",
         &traj(31, &start, &[(0, 0.5)], 4.0, 0),
-    )
-    .unwrap();
+    );
     status_where(&rec, |s| s.trajectory_id == 31 && s.progress > 0.2).expect("moving");
     let stop = Estop {
         utime: 0,
@@ -244,7 +235,7 @@ fn an_estop_holds_refuses_and_releases() {
         source: "test".into(),
         reason: "operator pressed it".into(),
     };
-    lcm.publish("TMA_ESTOP", &stop).unwrap();
+    rec.publish("TMA_ESTOP", &stop);
     let held = status_where(&rec, |s| {
         s.state == ArmStatus::STATE_HOLDING && s.message.contains("e-stop")
     })
@@ -257,7 +248,7 @@ fn an_estop_holds_refuses_and_releases() {
     // Braked to rest short of the goal.
     std::thread::sleep(Duration::from_millis(500));
     let rest = rec
-        .all::<ArmStatus>("ARM_STATUS_LEFT")
+        .decoded::<ArmStatus>("ARM_STATUS_LEFT")
         .last()
         .cloned()
         .unwrap();
@@ -265,51 +256,33 @@ fn an_estop_holds_refuses_and_releases() {
         rest.commanded[0] < start[0] + 0.45,
         "stopped before the end"
     );
-    lcm.publish(
-        "ARM_TRAJECTORY_LEFT",
-        &traj(32, &rest.position, &[(0, 0.05)], 1.0, 0),
-    )
-    .unwrap();
-    let s = status_where(&rec, |s| s.trajectory_id == 32).expect("answered");
-    assert_eq!(s.state, ArmStatus::STATE_REFUSED);
-    assert!(s.message.contains("e-stop"), "{}", s.message);
-    lcm.publish(
+    assert_refused(&rec, 32, &rest.position, "e-stop");
+    rec.publish(
         "TMA_ESTOP",
         &Estop {
             engaged: false,
             ..stop
         },
-    )
-    .unwrap();
+    );
     let s = status_where(&rec, |s| {
         s.state == ArmStatus::STATE_IDLE && s.message.contains("released")
     })
     .expect("released");
-    lcm.publish(
+    rec.publish(
         "ARM_TRAJECTORY_LEFT",
         &traj(33, &s.position, &[(0, 0.05)], 0.5, 0),
-    )
-    .unwrap();
+    );
     status_where(&rec, |s| {
         s.trajectory_id == 33 && s.state == ArmStatus::STATE_IDLE && s.progress == 1.0
     })
     .expect("runs again after release");
-    assert!(p.running("driver"), "{}", p.stderr("driver"));
+    assert!(p.is_running("driver"), "{}", p.stderr_of("driver"));
 }
 
 #[test]
 fn a_silent_driver_makes_the_bridge_hold_and_say_so() {
     let (mut p, rec, start) = cell("stale", &["--stale-after-s", "0.1"]);
-    bus(&p.url)
-        .publish(
-            "ARM_TRAJECTORY_LEFT",
-            &traj(41, &start, &[(0, 0.4)], 6.0, 0),
-        )
-        .unwrap();
-    status_where(&rec, |s| {
-        s.trajectory_id == 41 && s.state == ArmStatus::STATE_EXECUTING
-    })
-    .expect("accepted");
+    start_slow_move(&rec, 41, &start);
     std::thread::sleep(Duration::from_millis(300));
     p.signal("driver", libc::SIGSTOP);
     let held = status_where(&rec, |s| {
@@ -328,9 +301,9 @@ fn a_silent_driver_makes_the_bridge_hold_and_say_so() {
         "the trajectory was stopped, not finished"
     );
     // Commands after the gap continue from the held setpoint: no jump.
-    common::assert_no_jumps(&rec.all::<LcmtIiwaCommand>("IIWA_COMMAND"));
+    hw::assert_no_jumps(&rec.decoded::<LcmtIiwaCommand>("IIWA_COMMAND"));
     std::thread::sleep(Duration::from_millis(200));
-    assert!(p.running("driver"), "{}", p.stderr("driver"));
+    assert!(p.is_running("driver"), "{}", p.stderr_of("driver"));
 }
 
 #[test]
@@ -339,12 +312,12 @@ fn a_lost_planner_heartbeat_holds_only_after_it_was_seen() {
         "heartbeat",
         &["--gmp-name", "test-gmp", "--gmp-timeout-s", "0.6"],
     );
-    let url = p.url.clone();
+    let url = rec.url().to_string();
     let beat = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
     let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let (b, d) = (beat.clone(), done.clone());
     let beater = std::thread::spawn(move || {
-        let lcm = bus(&url);
+        let lcm = tma_bus::Lcm::new(&url).expect("open LCM");
         while !d.load(std::sync::atomic::Ordering::Relaxed) {
             if b.load(std::sync::atomic::Ordering::Relaxed) {
                 let hb = Heartbeat {
@@ -359,16 +332,7 @@ fn a_lost_planner_heartbeat_holds_only_after_it_was_seen() {
             std::thread::sleep(Duration::from_millis(100));
         }
     });
-    let lcm = bus(&p.url);
-    lcm.publish(
-        "ARM_TRAJECTORY_LEFT",
-        &traj(51, &start, &[(0, 0.4)], 6.0, 0),
-    )
-    .unwrap();
-    status_where(&rec, |s| {
-        s.trajectory_id == 51 && s.state == ArmStatus::STATE_EXECUTING
-    })
-    .expect("accepted");
+    start_slow_move(&rec, 51, &start);
     beat.store(false, std::sync::atomic::Ordering::Relaxed);
     let held = status_where(&rec, |s| {
         s.state == ArmStatus::STATE_HOLDING && s.num_joints == 7
@@ -379,30 +343,20 @@ fn a_lost_planner_heartbeat_holds_only_after_it_was_seen() {
         "{}",
         held.message
     );
-    lcm.publish(
-        "ARM_TRAJECTORY_LEFT",
-        &traj(52, &held.position, &[(0, 0.05)], 1.0, 0),
-    )
-    .unwrap();
-    let s = status_where(&rec, |s| s.trajectory_id == 52).expect("answered");
-    assert_eq!(s.state, ArmStatus::STATE_REFUSED);
-    assert!(s.message.contains("refused while holding"), "{}", s.message);
+    assert_refused(&rec, 52, &held.position, "refused while holding");
     beat.store(true, std::sync::atomic::Ordering::Relaxed);
     let s = status_where(&rec, |s| {
         s.state == ArmStatus::STATE_IDLE && s.message.contains("back")
     })
     .expect("resumes");
     // The status may lag the hold being lifted by a cycle or two.
-    let ok = send_until(
-        &p.url,
-        &rec,
-        &traj(53, &s.position, &[(0, 0.05)], 0.5, 0),
-        |s| s.state == ArmStatus::STATE_EXECUTING,
-    );
+    let ok = send_until(&rec, &traj(53, &s.position, &[(0, 0.05)], 0.5, 0), |s| {
+        s.state == ArmStatus::STATE_EXECUTING
+    });
     assert!(ok, "accepted again");
     done.store(true, std::sync::atomic::Ordering::Relaxed);
     let _ = beater.join();
-    assert!(p.running("driver"), "{}", p.stderr("driver"));
+    assert!(p.is_running("driver"), "{}", p.stderr_of("driver"));
 }
 
 #[test]
@@ -414,26 +368,23 @@ fn a_restarted_driver_is_not_commanded_inside_its_start_up_guard() {
     })
     .expect("holds while no driver runs");
     // The new driver aborts on a command within 0.25 s of its first status.
-    p.spawn("driver2", DRIVER, &[], true);
+    p.spawn("driver2", DRIVER, &[]);
     let back = status_where(&rec, |s| {
         s.state == ArmStatus::STATE_IDLE && s.message.contains("resumed")
     })
     .expect("resumes");
     // Until the start-up window has passed the trajectory is refused; retry.
-    let ok = send_until(
-        &p.url,
-        &rec,
-        &traj(61, &back.position, &[(0, 0.1)], 0.5, 0),
-        |s| s.state == ArmStatus::STATE_IDLE && s.progress == 1.0,
-    );
+    let ok = send_until(&rec, &traj(61, &back.position, &[(0, 0.1)], 0.5, 0), |s| {
+        s.state == ArmStatus::STATE_IDLE && s.progress == 1.0
+    });
     assert!(ok, "runs on the new driver");
     assert_eq!(
         back.position, start,
         "the new driver starts where the arm is"
     );
     assert!(
-        p.running("driver2"),
+        p.is_running("driver2"),
         "the restarted driver aborted: {}",
-        p.stderr("driver2")
+        p.stderr_of("driver2")
     );
 }
