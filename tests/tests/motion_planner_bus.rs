@@ -1,78 +1,14 @@
-//! Both arms' planners as processes on their own LCM URL: estimates, plans,
-//! malformed requests (answered with an error, the process stays up), requests
-//! for the other arm (ignored), heartbeats.
+//! Both arms' motion planners as processes on their own LCM URL: estimates,
+//! plans, malformed requests (answered with an error, the process stays up),
+//! requests for the other arm (ignored), heartbeats.
 
-use rand::Rng;
-use std::path::Path;
-use std::process::{Child, Command, Stdio};
-use std::sync::mpsc::Receiver;
-use std::time::{Duration, Instant};
-use tma_bus::{Lcm, Received};
+use std::time::Duration;
+use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::channels;
-use tma_lcmtypes::tma::{
-    Estimate, EstimateRequest, Heartbeat, MotionSegment, Node, Plan, PlanRequest, Pose,
-};
+use tma_lcmtypes::tma::{Estimate, EstimateRequest, MotionSegment, Node, Plan, PlanRequest, Pose};
 use tma_motion_planner::service::trajectory_from_msg;
 
-/// A planner process, killed when dropped.
-struct Planner(Child);
-
-impl Planner {
-    fn spawn(arm: &str, url: &str) -> Planner {
-        let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-        let child = Command::new(env!("CARGO_BIN_EXE_tma-motion-planner"))
-            .args(["--arm", arm, "--lcm-url", url, "--log", "warn"])
-            .arg("--models")
-            .arg(models)
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .spawn();
-        match child {
-            Ok(c) => Planner(c),
-            Err(e) => panic!("cannot start the planner: {e}"),
-        }
-    }
-
-    fn running(&mut self) -> bool {
-        matches!(self.0.try_wait(), Ok(None))
-    }
-}
-
-impl Drop for Planner {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn unique_url() -> String {
-    let x: u32 = rand::thread_rng().gen();
-    format!(
-        "udpm://239.255.{}.{}:{}?ttl=0",
-        (x >> 8) & 0xff,
-        (x & 0xfe) | 1,
-        20000 + (x >> 16) % 30000
-    )
-}
-
-/// Handles the bus until `rx` yields a message satisfying `pred`, or `timeout`.
-fn wait<M>(
-    lcm: &mut Lcm,
-    rx: &Receiver<Received<M>>,
-    timeout: Duration,
-    pred: impl Fn(&M) -> bool,
-) -> Option<M> {
-    let end = Instant::now() + timeout;
-    while Instant::now() < end {
-        let _ = lcm.handle_timeout(Duration::from_millis(20));
-        while let Ok(r) = rx.try_recv() {
-            if pred(&r.msg) {
-                return Some(r.msg);
-            }
-        }
-    }
-    None
-}
+const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
 
 fn pose(x: f64, y: f64, z: f64, yaw: f64) -> Pose {
     // Top-down: Rz(yaw)·Rx(π) as a quaternion (w, x, y, z).
@@ -95,32 +31,19 @@ fn node(id: i32, kind: i8, p: Pose) -> Node {
 #[test]
 fn both_planners_answer_estimates_and_plans_on_the_bus() {
     let url = unique_url();
-    let mut lcm = match Lcm::new(&url) {
-        Ok(l) => l,
-        Err(e) => panic!("{url}: {e}"),
-    };
-    let subscribe = |lcm: &mut Lcm, ch: &str| match lcm.inbox::<Estimate>(ch) {
-        Ok((_, rx)) => rx,
-        Err(e) => panic!("{e}"),
-    };
-    let est_rx = [
-        subscribe(&mut lcm, &channels::estimate("left")),
-        subscribe(&mut lcm, &channels::estimate("right")),
-    ];
-    let plan_rx = ["left", "right"].map(|a| match lcm.inbox::<Plan>(&channels::plan(a)) {
-        Ok((_, rx)) => rx,
-        Err(e) => panic!("{e}"),
-    });
-    let Ok((_, beats)) = lcm.inbox::<Heartbeat>(channels::HEARTBEAT) else {
-        panic!("heartbeat inbox")
-    };
-    let mut procs = [Planner::spawn("left", &url), Planner::spawn("right", &url)];
+    let bus = Recorder::start(&url);
+    let mut procs = Processes::new("motion-planner-bus", &url);
+    for arm in ["left", "right"] {
+        procs.spawn(
+            arm,
+            "tma-motion-planner",
+            &["--arm", arm, "--log", "warn", "--models", MODELS],
+        );
+    }
     for arm in ["left", "right"] {
         let name = format!("tma-motion-planner-{arm}");
-        let ready = wait(&mut lcm, &beats, Duration::from_secs(60), |h| {
-            h.name == name && h.state == "ready"
-        });
-        assert!(ready.is_some(), "{name} never said it was ready");
+        let ready = bus.wait_heartbeat(&name, Some("ready"), Duration::from_secs(60));
+        assert!(ready, "{name} never said it was ready");
     }
     let z = 0.03; // grasp height: table top + half the piece
     let nodes = vec![
@@ -139,10 +62,11 @@ fn both_planners_answer_estimates_and_plans_on_the_bus() {
             num_nodes: nodes.len() as i32,
             nodes: nodes.clone(),
         };
-        assert!(lcm.publish(&channels::estimate_request(arm), &req).is_ok());
-        let got = wait(&mut lcm, &est_rx[i], Duration::from_secs(30), |e| {
-            e.request_id == id
-        });
+        bus.publish(&channels::estimate_request(arm), &req);
+        let got =
+            bus.wait_for::<Estimate>(&channels::estimate(arm), Duration::from_secs(30), |e| {
+                e.request_id == id
+            });
         let Some(e) = got else {
             panic!("{arm}: no estimate")
         };
@@ -181,8 +105,8 @@ fn both_planners_answer_estimates_and_plans_on_the_bus() {
             num_segments: 3,
             segments,
         };
-        assert!(lcm.publish(&channels::plan_request(arm), &req).is_ok());
-        let got = wait(&mut lcm, &plan_rx[i], Duration::from_secs(30), |p| {
+        bus.publish(&channels::plan_request(arm), &req);
+        let got = bus.wait_for::<Plan>(&channels::plan(arm), Duration::from_secs(30), |p| {
             p.request_id == id
         });
         let Some(p) = got else {
@@ -224,10 +148,8 @@ fn both_planners_answer_estimates_and_plans_on_the_bus() {
         num_nodes: 4,
         nodes: bad,
     };
-    assert!(lcm
-        .publish(&channels::estimate_request("left"), &req)
-        .is_ok());
-    let got = wait(&mut lcm, &est_rx[0], Duration::from_secs(30), |e| {
+    bus.publish(&channels::estimate_request("left"), &req);
+    let got = bus.wait_for::<Estimate>(&channels::estimate("left"), Duration::from_secs(30), |e| {
         e.request_id == 200
     });
     let Some(e) = got else {
@@ -245,8 +167,8 @@ fn both_planners_answer_estimates_and_plans_on_the_bus() {
             ..Default::default()
         }],
     };
-    assert!(lcm.publish(&channels::plan_request("right"), &req).is_ok());
-    let got = wait(&mut lcm, &plan_rx[1], Duration::from_secs(30), |p| {
+    bus.publish(&channels::plan_request("right"), &req);
+    let got = bus.wait_for::<Plan>(&channels::plan("right"), Duration::from_secs(30), |p| {
         p.request_id == 201
     });
     assert!(
@@ -254,9 +176,7 @@ fn both_planners_answer_estimates_and_plans_on_the_bus() {
         "unknown segment kind"
     );
     // Garbage bytes on a request channel are counted, not fatal.
-    assert!(lcm
-        .publish_raw(&channels::plan_request("left"), b"not a message")
-        .is_ok());
+    bus.publish_raw(&channels::plan_request("left"), b"not a message");
 
     // A request naming the other arm is ignored, and a later good one still answered.
     let wrong = EstimateRequest {
@@ -266,12 +186,11 @@ fn both_planners_answer_estimates_and_plans_on_the_bus() {
         num_nodes: 1,
         nodes: nodes[..1].to_vec(),
     };
-    assert!(lcm
-        .publish(&channels::estimate_request("left"), &wrong)
-        .is_ok());
-    let ignored = wait(&mut lcm, &est_rx[0], Duration::from_secs(2), |e| {
-        e.request_id == 300
-    });
+    bus.publish(&channels::estimate_request("left"), &wrong);
+    let ignored =
+        bus.wait_for::<Estimate>(&channels::estimate("left"), Duration::from_secs(2), |e| {
+            e.request_id == 300
+        });
     assert!(
         ignored.is_none(),
         "the left planner answered a request for the right arm"
@@ -281,15 +200,18 @@ fn both_planners_answer_estimates_and_plans_on_the_bus() {
         arm: "left".into(),
         ..wrong
     };
-    assert!(lcm
-        .publish(&channels::estimate_request("left"), &good)
-        .is_ok());
-    assert!(wait(&mut lcm, &est_rx[0], Duration::from_secs(30), |e| e
-        .request_id
-        == 301
-        && e.error.is_empty())
-    .is_some());
-    for p in &mut procs {
-        assert!(p.running(), "a planner died");
+    bus.publish(&channels::estimate_request("left"), &good);
+    assert!(bus
+        .wait_for::<Estimate>(&channels::estimate("left"), Duration::from_secs(30), |e| e
+            .request_id
+            == 301
+            && e.error.is_empty())
+        .is_some());
+    for arm in ["left", "right"] {
+        assert!(
+            procs.is_running(arm),
+            "the {arm} planner died: {}",
+            procs.stderr_of(arm)
+        );
     }
 }
