@@ -41,7 +41,8 @@ pub fn bin(name: &str) -> PathBuf {
     let p = bin_dir().join(name);
     assert!(
         p.exists(),
-        "{} is not built: run `cargo build --release --workspace --bins` (scripts/test does)",
+        "{} is not built: build it in this test's profile first \
+         (`cargo build -p PACKAGE --bins`; scripts/test builds every binary)",
         p.display()
     );
     p
