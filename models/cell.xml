@@ -2,7 +2,7 @@
      regenerate with `cargo run -p tma-cell --example write_mjcf`. -->
 <mujoco model="tma_cell">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicit" gravity="0 0 -9.81"/>
+  <option timestep="0.002" integrator="Euler" jacobian="sparse" gravity="0 0 -9.81"/>
   <default>
     <joint armature="0.1" damping="0.5"/>
     <geom condim="3" friction="1 0.005 0.0001"/>
@@ -150,11 +150,13 @@
     </body>
   </worldbody>
   <contact>
+    <exclude body1="left_link0" body2="left_link1"/>
     <exclude body1="left_link5" body2="left_link7"/>
     <exclude body1="left_link6" body2="left_palm"/>
     <exclude body1="left_finger_a" body2="left_finger_b"/>
     <exclude body1="left_finger_a" body2="left_finger_c"/>
     <exclude body1="left_finger_b" body2="left_finger_c"/>
+    <exclude body1="right_link0" body2="right_link1"/>
     <exclude body1="right_link5" body2="right_link7"/>
     <exclude body1="right_link6" body2="right_palm"/>
     <exclude body1="right_finger_a" body2="right_finger_b"/>

@@ -4,6 +4,11 @@
 //!   both arms, `mj_step2`) of the generated two-iiwa cell while both arms move
 //!   (each swings ±0.2 rad around its start position on every joint, so there
 //!   are contacts of the pieces with the table and constraint work as in a run).
+//! * `mj_step`: one bare `mj_step` of the same cell, without `CellSim`: both
+//!   arms' position servos swing out 0.2 rad and back in the same 2 s, gravity
+//!   compensated from the previous step's `qfrc_bias`. `sim_step − mj_step` is
+//!   what `CellSim` (trajectory sampling, servo, the `mj_step1`/`mj_step2`
+//!   split) adds on top of MuJoCo.
 //! * `sim_realtime_factor`: one repetition is one simulated second of the
 //!   bridge as `--speed max` runs it, without the network: every physics step
 //!   of both moving arms plus every message the bridge builds and encodes in
@@ -47,9 +52,13 @@ pub fn benches() -> Vec<Bench> {
     match CellSim::from_file(&path, &specs, SimOptions::default()) {
         Ok(sim) => {
             let mut v = vec![step_bench(sim)];
-            match CellSim::from_file(&path, &specs, SimOptions::default()) {
-                Ok(sim) => v.push(realtime_bench(sim)),
-                Err(e) => tracing::warn!("sim_realtime_factor skipped: {e}"),
+            let load = || CellSim::from_file(&path, &specs, SimOptions::default());
+            match (load(), load()) {
+                (Ok(raw), Ok(sim)) => {
+                    v.push(mj_step_bench(raw));
+                    v.push(realtime_bench(sim));
+                }
+                (Err(e), _) | (_, Err(e)) => tracing::warn!("mj_step, sim_realtime_factor skipped: {e}"),
             }
             v
         }
@@ -100,6 +109,41 @@ pub fn step_bench(mut sim: CellSim) -> Bench {
             }
             if let Err(e) = sim.step() {
                 tracing::error!("sim_step: {e}");
+            }
+        },
+    )
+}
+
+/// The `mj_step` benchmark over a given cell: one bare `mj_step` per repetition
+/// (the cell only lends its model, data and layout; its servo does not run).
+pub fn mj_step_bench(mut sim: CellSim) -> Bench {
+    let period = 2.0;
+    let arms: Vec<_> = sim
+        .layout()
+        .arms
+        .iter()
+        .map(|l| {
+            let q0: Vec<f64> = l.qpos.iter().map(|&i| sim.data().qpos()[i]).collect();
+            (l.actuators.clone(), l.dofs.clone(), l.limits.clone(), q0)
+        })
+        .collect();
+    Bench::new(
+        "mj_step",
+        "one bare mj_step of the two-arm cell, both arms' position servos swinging (no CellSim)",
+        move || {
+            let (model, data) = sim.model_and_data_mut();
+            let t = data.time();
+            let out = 0.1 * (1.0 - (2.0 * std::f64::consts::PI * t / period).cos());
+            for (actuators, dofs, limits, q0) in &arms {
+                for i in 0..actuators.len() {
+                    let (lo, hi) = limits[i];
+                    data.ctrl_mut()[actuators[i]] = (q0[i] + out).min(hi - 0.01).max(lo + 0.01);
+                    let bias = data.qfrc_bias()[dofs[i]];
+                    data.qfrc_applied_mut()[dofs[i]] = bias;
+                }
+            }
+            if let Err(e) = model.step(data) {
+                tracing::error!("mj_step: {e}");
             }
         },
     )

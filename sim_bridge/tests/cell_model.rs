@@ -66,7 +66,7 @@ fn loads_with_two_times_seven_hinges_at_the_iiwa_limits() {
         .all(|a| a.fingers.len() == 3 && a.tcp_site.is_some()));
     assert_eq!(l.pieces.len(), 4);
     assert!(l.arms.iter().all(|a| a.grasp_welds.len() == 4));
-    assert_eq!(m.integrator(), 2, "implicit");
+    assert_eq!(m.integrator(), 0, "Euler (tma_cell::mjcf)");
 }
 
 /// Within 1e-9: MuJoCo's body frames `<arm>_link<k>` and `<arm>_palm`, and site

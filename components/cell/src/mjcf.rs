@@ -5,7 +5,15 @@
 //! no `gravcomp`: MuJoCo 2.2.2 has neither; the bridge compensates gravity from
 //! `qfrc_bias`), the grippers with their slide fingers and servos, the table,
 //! fixtures, slot markers, the pieces as free bodies and, per arm × piece, an
-//! inactive weld used to hold a grasped piece. `integrator="implicit"`.
+//! inactive weld used to hold a grasped piece.
+//!
+//! Integration is MuJoCo's semi-implicit Euler (joint damping implicit, the
+//! servos' damping explicit: stable at the 2 ms step up to about 1.7 × the
+//! gains, see [`ARM_KP`]) with sparse constraint Jacobians: 2.2's `implicit` integrator
+//! rebuilds and factors a dense nv × nv matrix with the RNE velocity
+//! derivatives every step, about half of a step's cost, and the contacts of the
+//! pieces on the table touch only their own six dofs, which the dense
+//! Jacobians of `jacobian="auto"` (dense below nv = 60) multiply out in full.
 //!
 //! # Names ↔ this crate's frames
 //! | MJCF | meaning |
@@ -30,6 +38,13 @@ use std::path::Path;
 
 /// Servo stiffness per arm joint, N·m/rad: stiff enough to track a 0.1-scaled
 /// trajectory within a few milliradians with the bridge's gravity compensation.
+///
+/// With `integrator="Euler"` the servo damping ([`ARM_KD`], in the actuator's
+/// bias) is explicit. At dt = 2 ms the linearised servo loop of both arms
+/// (MuJoCo's full inertia, [`ARMATURE`] included, at 2000 random
+/// configurations) is stable up to about 1.7 × these gains (the per-joint
+/// criterion dt·kd/2 + dt²·kp/4 < M_jj is tightest at joint 1 of a folded arm);
+/// raise them only together with a smaller timestep.
 pub const ARM_KP: [f64; DOF] = [2000.0, 2000.0, 1000.0, 1000.0, 500.0, 200.0, 100.0];
 /// Servo damping per arm joint, N·m·s/rad (in `biasprm`, as `<general>` has no `kv`).
 pub const ARM_KD: [f64; DOF] = [100.0, 100.0, 50.0, 50.0, 25.0, 10.0, 5.0];
@@ -83,7 +98,7 @@ pub fn generate(cell: &Cell) -> String {
     );
     x.push_str("<mujoco model=\"tma_cell\">\n");
     x.push_str("  <compiler angle=\"radian\" autolimits=\"true\"/>\n");
-    x.push_str("  <option timestep=\"0.002\" integrator=\"implicit\" gravity=\"0 0 -9.81\"/>\n");
+    x.push_str("  <option timestep=\"0.002\" integrator=\"Euler\" jacobian=\"sparse\" gravity=\"0 0 -9.81\"/>\n");
     let _ = writeln!(x, "  <default>\n    <joint armature=\"{}\" damping=\"0.5\"/>\n    <geom condim=\"3\" friction=\"1 0.005 0.0001\"/>\n  </default>", num(ARMATURE));
     x.push_str("  <worldbody>\n");
     x.push_str("    <light name=\"top\" pos=\"0 0 3\" dir=\"0 0 -1\" directional=\"true\"/>\n");
@@ -198,9 +213,13 @@ fn excluded_pairs(arm: &Arm) -> Vec<(String, String)> {
             let (ci, cj) = (&m.capsules[i], &m.capsules[j]);
             let adjacent = ci.frame.0.abs_diff(cj.frame.0) < 2;
             let same_body = ci.link == cj.link;
-            // MuJoCo excludes parent–child bodies itself; fingers are children of the palm.
-            let parent_child =
-                adjacent && (ci.frame != cj.frame || ci.link == "palm" || cj.link == "palm");
+            // MuJoCo excludes parent–child bodies itself (fingers are children of
+            // the palm), except where the parent is welded to the world: link0
+            // has no joint, so link0–link1 must be excluded here.
+            let on_base = ci.frame.0 == 0 || cj.frame.0 == 0;
+            let parent_child = adjacent
+                && !on_base
+                && (ci.frame != cj.frame || ci.link == "palm" || cj.link == "palm");
             if same_body || parent_child || arm.self_pairs.contains(&(i, j)) {
                 continue;
             }
@@ -354,7 +373,7 @@ mod tests {
         assert!(
             !text.contains("gravcomp")
                 && !text.contains(" kv=")
-                && text.contains("integrator=\"implicit\"")
+                && text.contains("integrator=\"Euler\" jacobian=\"sparse\"")
         );
         // Balanced nesting.
         assert_eq!(
