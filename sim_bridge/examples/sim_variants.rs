@@ -4,33 +4,40 @@
 //! `cargo run --release -p tma-sim-bridge --example sim_variants -- [NAME=FILE ...]`
 //!
 //! Variants: `cell` (the committed `models/cell.xml`), each of its speed
-//! settings undone by a text edit (`implicit`: `integrator="implicit"`,
-//! `dense`: dense Jacobians, `base contact`: without the link0–link1
-//! excludes), and every `NAME=FILE` given (e.g. an older `cell.xml` from git).
-//! Prints median and p10 of each per step, and their difference (what `CellSim` adds).
+//! settings undone: `awake` (`CellSim` without sleeping pieces, as `mj_step`
+//! always is), `implicit` (`integrator="implicit"`), `dense` (dense
+//! Jacobians), `base contact` (without the link0–link1 excludes); and every
+//! `NAME=FILE` given (e.g. an older `cell.xml` from git), without sleeping.
+//! Prints, per variant, `mj_step`, `sim_step` and `sim_realtime_factor` (one
+//! simulated second of the bridge): wall median and p10, and the median of
+//! the thread's CPU time (the load-independent number for the long runs).
 
 use std::time::Instant;
 
 use tma_bench::Bench;
-use tma_sim_bridge::bench::{cell_mjcf_path, mj_step_bench, step_bench};
+use tma_sim_bridge::bench::{cell_mjcf_path, mj_step_bench, realtime_bench, step_bench};
 use tma_sim_bridge::mujoco::Model;
 use tma_sim_bridge::physics::{ArmSpec, CellSim, SimOptions};
 
-fn variants(cell: &str) -> Vec<(String, String)> {
+/// `(name, MJCF text, whether resting pieces sleep)`.
+fn variants(cell: &str) -> Vec<(String, String, bool)> {
     let undo = |from: &str, to: &str| cell.replace(from, to);
     let mut v = vec![
-        ("cell".to_string(), cell.to_string()),
+        ("cell".to_string(), cell.to_string(), true),
+        ("awake".to_string(), cell.to_string(), false),
         (
             "implicit".into(),
             undo("integrator=\"Euler\"", "integrator=\"implicit\""),
+            true,
         ),
-        ("dense".into(), undo(" jacobian=\"sparse\"", "")),
+        ("dense".into(), undo(" jacobian=\"sparse\"", ""), true),
         (
             "base contact".into(),
             cell.lines()
                 .filter(|l| !(l.contains("<exclude") && l.contains("_link0\"")))
                 .collect::<Vec<_>>()
                 .join("\n"),
+            true,
         ),
     ];
     for arg in std::env::args().skip(1) {
@@ -39,7 +46,7 @@ fn variants(cell: &str) -> Vec<(String, String)> {
             std::process::exit(2);
         };
         match std::fs::read_to_string(file) {
-            Ok(text) => v.push((name.to_string(), text)),
+            Ok(text) => v.push((name.to_string(), text, false)),
             Err(e) => {
                 eprintln!("{file}: {e}");
                 std::process::exit(2);
@@ -49,14 +56,72 @@ fn variants(cell: &str) -> Vec<(String, String)> {
     v
 }
 
-fn cell(xml: &str) -> Result<CellSim, String> {
+fn cell(xml: &str, sleep: bool) -> Result<CellSim, String> {
     let specs = [ArmSpec::standard("left"), ArmSpec::standard("right")];
     let model = Model::from_xml_str(xml).map_err(|e| e.to_string())?;
-    CellSim::new(model, &specs, SimOptions::default()).map_err(|e| e.to_string())
+    let options = SimOptions {
+        resting_pieces_sleep: sleep,
+        ..SimOptions::default()
+    };
+    CellSim::new(model, &specs, options).map_err(|e| e.to_string())
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
+/// This thread's CPU time, s (`CLOCK_THREAD_CPUTIME_ID`): on a shared machine a
+/// 20 ms run is often descheduled, which wall time counts and CPU time does not.
+fn thread_cpu_s() -> f64 {
+    #[repr(C)]
+    struct Timespec {
+        sec: i64,
+        nsec: i64,
+    }
+    unsafe extern "C" {
+        fn clock_gettime(clock: i32, t: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: `t` is a valid, writable timespec (64-bit Linux layout).
+    unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.sec as f64 + t.nsec as f64 * 1e-9
+}
+
+/// One benchmark of one variant with its wall and CPU samples, µs.
+struct Series {
+    bench: Bench,
+    reps: usize,
+    wall: Vec<f64>,
+    cpu: Vec<f64>,
+}
+
+impl Series {
+    fn new(bench: Bench, reps: usize) -> Self {
+        Series {
+            bench,
+            reps,
+            wall: Vec::new(),
+            cpu: Vec::new(),
+        }
+    }
+
+    fn round(&mut self) {
+        for _ in 0..self.reps {
+            let (t, c) = (Instant::now(), thread_cpu_s());
+            (self.bench.run)();
+            self.cpu.push((thread_cpu_s() - c) * 1e6);
+            self.wall.push(t.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+
+    /// Wall median, wall p10, CPU median, µs.
+    fn stats(&self) -> [f64; 3] {
+        let (mut w, mut c) = (self.wall.clone(), self.cpu.clone());
+        w.sort_by(f64::total_cmp);
+        c.sort_by(f64::total_cmp);
+        [quantile(&w, 0.5), quantile(&w, 0.1), quantile(&c, 0.5)]
+    }
 }
 
 fn main() {
@@ -68,55 +133,50 @@ fn main() {
             std::process::exit(1);
         }
     };
-    struct Row {
-        name: String,
-        raw: (Bench, Vec<f64>),
-        sim: (Bench, Vec<f64>),
-    }
     let mut rows = Vec::new();
-    for (name, xml) in variants(&text) {
-        match (cell(&xml), cell(&xml)) {
-            (Ok(a), Ok(b)) => rows.push(Row {
+    for (name, xml, sleep) in variants(&text) {
+        match (cell(&xml, false), cell(&xml, sleep), cell(&xml, sleep)) {
+            (Ok(a), Ok(b), Ok(c)) => rows.push((
                 name,
-                raw: (mj_step_bench(a), Vec::new()),
-                sim: (step_bench(b), Vec::new()),
-            }),
-            (Err(e), _) | (_, Err(e)) => {
+                [
+                    Series::new(mj_step_bench(a), 100),
+                    Series::new(step_bench(b), 100),
+                    Series::new(realtime_bench(c), 1),
+                ],
+            )),
+            (Err(e), ..) | (_, Err(e), _) | (.., Err(e)) => {
                 eprintln!("variant {name}: {e}");
                 std::process::exit(1);
             }
         }
     }
-    // Rounds of 100 steps per variant and kind, 4 simulated seconds in all.
-    let (rounds, chunk) = (20, 100);
-    for _ in 0..rounds {
-        for row in &mut rows {
-            for (bench, samples) in [&mut row.raw, &mut row.sim] {
-                for _ in 0..chunk {
-                    let t = Instant::now();
-                    (bench.run)();
-                    samples.push(t.elapsed().as_secs_f64() * 1e6);
-                }
+    // 20 rounds: per variant 100 mj_step, 100 sim_step, 1 simulated second of the bridge.
+    for _ in 0..20 {
+        for (_, series) in &mut rows {
+            for s in series.iter_mut() {
+                s.round();
             }
         }
     }
+    println!("wall median / wall p10 / thread-CPU median, µs; the bridge per simulated second");
     println!(
-        "{:<14} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "variant", "mj_step", "p10", "sim_step", "p10", "sim−mj"
+        "{:<13} {:>24} {:>24} {:>30}",
+        "variant", "mj_step", "sim_step", "sim_realtime_factor"
     );
-    for row in &rows {
-        let (mut r, mut s) = (row.raw.1.clone(), row.sim.1.clone());
-        r.sort_by(f64::total_cmp);
-        s.sort_by(f64::total_cmp);
-        let (rm, sm) = (quantile(&r, 0.5), quantile(&s, 0.5));
+    for (name, series) in &rows {
+        let [m, s, r] = [series[0].stats(), series[1].stats(), series[2].stats()];
         println!(
-            "{:<14} {:>8.1}µs {:>8.1}µs {:>8.1}µs {:>8.1}µs {:>8.1}µs",
-            row.name,
-            rm,
-            quantile(&r, 0.1),
-            sm,
-            quantile(&s, 0.1),
-            sm - rm
+            "{name:<13} {:>7.1} {:>7.1} {:>7.1}   {:>7.1} {:>7.1} {:>7.1}   {:>8.0} {:>8.0} {:>8.0} ({:.1}x cpu)",
+            m[0],
+            m[1],
+            m[2],
+            s[0],
+            s[1],
+            s[2],
+            r[0],
+            r[1],
+            r[2],
+            1e6 / r[2]
         );
     }
 }

@@ -24,9 +24,12 @@ fn cell() -> Cell {
 
 /// The generated cell with both arms at their home configuration.
 fn sim(cell: &Cell) -> CellSim {
+    sim_with(cell, SimOptions::default())
+}
+
+fn sim_with(cell: &Cell, options: SimOptions) -> CellSim {
     let specs = [ArmSpec::standard("left"), ArmSpec::standard("right")];
-    let mut s = CellSim::from_file(models().join("cell.xml"), &specs, SimOptions::default())
-        .expect("cell.xml");
+    let mut s = CellSim::from_file(models().join("cell.xml"), &specs, options).expect("cell.xml");
     for (k, name) in ["left", "right"].iter().enumerate() {
         s.set_arm_joints(k, &cell.arm(name).expect("arm").home)
             .expect("home");
@@ -218,7 +221,35 @@ const SLOT_RED: PlanarPose = PlanarPose {
 #[test]
 fn a_pick_and_place_puts_the_piece_in_its_slot_within_1cm_and_5deg() {
     let cell = cell();
-    let mut s = sim(&cell);
+    pick_and_place(&cell, &mut sim(&cell));
+}
+
+/// Sleeping pieces (`physics::resting`) change nothing a pick-and-place shows:
+/// the carried piece and the untouched ones end within 0.5 mm of where they end
+/// when every piece is simulated on the table in every step.
+#[test]
+fn a_pick_and_place_ends_the_same_with_sleeping_pieces_and_without() {
+    let cell = cell();
+    let mut asleep = sim(&cell);
+    let awake_options = SimOptions {
+        resting_pieces_sleep: false,
+        ..SimOptions::default()
+    };
+    let mut awake = sim_with(&cell, awake_options);
+    pick_and_place(&cell, &mut asleep);
+    pick_and_place(&cell, &mut awake);
+    let mut worst: f64 = 0.0;
+    for p in 0..asleep.layout().pieces.len() {
+        let (a, qa) = asleep.piece_pose(p).expect("pose");
+        let (b, qb) = awake.piece_pose(p).expect("pose");
+        worst = worst.max(max_abs_diff(&a, &b)).max(0.05 * max_abs_diff(&qa, &qb));
+    }
+    println!("pick and place, sleeping vs awake pieces: {worst:.2e} m");
+    assert!(worst < 5e-4, "{worst} m apart");
+}
+
+/// The red piece from `PICK` to `SLOT_RED` by the left arm's planned round.
+fn pick_and_place(cell: &Cell, s: &mut CellSim) {
     let red = s.layout().piece_index("piece_red").expect("red");
     let (pick, place) = (PICK, SLOT_RED);
     let z = cell.table_top() + 0.5 * cell.piece_size().z;

@@ -312,6 +312,11 @@ impl Model {
         jnt_range: f64, njnt, 2);
     model_array!(/// Body of each geom.
         geom_bodyid: i32, ngeom, 1);
+    model_array!(/// Contact type bits of each geom (`geom_contype`).
+        geom_contype: i32, ngeom, 1);
+    model_array!(/// Contact affinity bits of each geom (`geom_conaffinity`): two geoms
+        /// are tested for contact when either's type meets the other's affinity.
+        geom_conaffinity: i32, ngeom, 1);
     model_array!(#[allow(non_snake_case)] /// Address of each dof's diagonal entry in `qM`.
         dof_Madr: i32, nv, 1);
     model_array!(/// Transmission type of each actuator (`mjtTrn`: 0 joint).
@@ -376,6 +381,31 @@ impl Model {
         // SAFETY: `eq_active` has `neq` elements; `&mut self` excludes other references.
         let active_flags = unsafe { slice_mut(m.eq_active, n) };
         active_flags[eq] = u8::from(active);
+        Ok(())
+    }
+
+    /// Sets a geom's contact type and affinity bits (which pairs the next
+    /// collision pass tests; sizes do not change, so every `Data` stays valid).
+    pub fn set_geom_collision_bits(
+        &mut self,
+        geom: usize,
+        contype: i32,
+        conaffinity: i32,
+    ) -> Result<(), MjError> {
+        let n = self.ngeom();
+        if geom >= n {
+            return Err(MjError::BadId {
+                kind: "geom",
+                id: geom,
+                count: n,
+            });
+        }
+        let m = self.raw_mut();
+        // SAFETY: both arrays have `ngeom` elements; `&mut self` excludes other references.
+        unsafe {
+            slice_mut(m.geom_contype, n)[geom] = contype;
+            slice_mut(m.geom_conaffinity, n)[geom] = conaffinity;
+        }
         Ok(())
     }
 

@@ -11,11 +11,16 @@
 //! it the arm holds the trajectory's first position (which
 //! [`CellSim::execute`] has checked is near the measured one), after it the
 //! last. Steady-state stepping allocates nothing.
+//!
+//! Pieces resting on the table sleep until something touches them
+//! ([`super::resting`]): held still without their table contacts, which would
+//! otherwise be most of every step's collision and constraint work.
 
 use std::path::Path;
 
 use super::contacts::{collect, CellContact};
 use super::layout::{ArmSpec, CellLayout};
+use super::resting::RestingPieces;
 use super::servo::{joint_ctrl, position_feedforward, Drive, ServoGains};
 use super::status::{ArmStatus, GripperCommand, TrajectoryProgress};
 use super::{ArmTrajectory, PhysicsError, Setpoint};
@@ -34,6 +39,10 @@ pub struct SimOptions {
     /// distance of the arm's TCP site (or, without one, of the gripper-side
     /// body of its weld), m.
     pub grasp_radius_m: f64,
+    /// Whether pieces at rest sleep ([`super::resting`]); off: every piece is
+    /// simulated in contact with the table in every step (the reference the
+    /// sleeping is checked against).
+    pub resting_pieces_sleep: bool,
 }
 
 impl Default for SimOptions {
@@ -42,6 +51,7 @@ impl Default for SimOptions {
             gains: ServoGains::default(),
             start_tolerance_rad: 0.05,
             grasp_radius_m: 0.05,
+            resting_pieces_sleep: true,
         }
     }
 }
@@ -70,6 +80,7 @@ pub struct CellSim {
     layout: CellLayout,
     options: SimOptions,
     arms: Vec<ArmRuntime>,
+    resting: RestingPieces,
 }
 
 impl CellSim {
@@ -83,8 +94,13 @@ impl CellSim {
     }
 
     /// Builds the cell around a loaded model.
-    pub fn new(model: Model, specs: &[ArmSpec], options: SimOptions) -> Result<Self, PhysicsError> {
+    pub fn new(
+        mut model: Model,
+        specs: &[ArmSpec],
+        options: SimOptions,
+    ) -> Result<Self, PhysicsError> {
         let layout = CellLayout::discover(&model, specs)?;
+        let resting = RestingPieces::new(&mut model, &layout, options.resting_pieces_sleep)?;
         let mut data = Data::new(&model)?;
         model.forward(&mut data)?;
         let arms = layout
@@ -104,6 +120,7 @@ impl CellSim {
             layout,
             options,
             arms,
+            resting,
         };
         for k in 0..sim.arms.len() {
             sim.apply_fingers(k);
@@ -173,6 +190,9 @@ impl CellSim {
     /// Also the way out after a MuJoCo error has poisoned the state.
     pub fn reset(&mut self) -> Result<(), PhysicsError> {
         self.model.reset(&mut self.data)?;
+        for p in 0..self.layout.pieces.len() {
+            self.resting.wake(&mut self.model, p)?;
+        }
         for k in 0..self.arms.len() {
             for &(_, eq, _) in &self.layout.arms[k].grasp_welds {
                 self.model.set_eq_active(eq, false)?;
@@ -221,6 +241,7 @@ impl CellSim {
     ) -> Result<(), PhysicsError> {
         let p = self.piece(piece)?;
         let (qa, da) = (p.qpos, p.dof);
+        self.resting.wake(&mut self.model, piece)?;
         self.data.qpos_mut()[qa..qa + 3].copy_from_slice(&pos);
         self.data.qpos_mut()[qa + 3..qa + 7].copy_from_slice(&quat);
         self.data.qvel_mut()[da..da + 6].fill(0.0);
@@ -375,6 +396,7 @@ impl CellSim {
                     }
                 }
                 if let Some((_, piece, eq)) = best {
+                    self.resting.wake(&mut self.model, piece)?;
                     self.model.activate_weld_in_place(&mut self.data, eq)?;
                     self.arms[arm].holding = Some((piece, eq));
                     tracing::debug!(arm = %self.layout.arms[arm].name, piece = %self.layout.pieces[piece].name, "grasp");
@@ -384,9 +406,12 @@ impl CellSim {
         }
     }
 
-    /// One physics step: state-dependent terms, servo of every arm, integration.
+    /// One physics step: state-dependent terms, servo of every arm and
+    /// support of the sleeping pieces, integration, then which pieces sleep.
     pub fn step(&mut self) -> Result<(), PhysicsError> {
         self.model.step1(&mut self.data)?;
+        self.resting
+            .support(&mut self.model, &mut self.data, &self.layout)?;
         let (kp, kd) = self.options.gains.per_unit_inertia();
         let t = self.data.time();
         let madr = self.model.dof_Madr();
@@ -433,6 +458,13 @@ impl CellSim {
             }
         }
         self.model.step2(&mut self.data)?;
+        let arms = &self.arms;
+        self.resting.settle(
+            &mut self.model,
+            &mut self.data,
+            &self.layout,
+            |piece| arms.iter().any(|a| a.holding.map(|h| h.0) == Some(piece)),
+        )?;
         Ok(())
     }
 
@@ -447,9 +479,17 @@ impl CellSim {
         Ok(n)
     }
 
-    /// The classified contacts of the last step's collision pass into `out` (cleared first).
+    /// The classified contacts of the last step's collision pass into `out`
+    /// (cleared first), with the table contacts of the sleeping pieces as they
+    /// were when the pieces fell asleep.
     pub fn contacts_into(&self, out: &mut Vec<CellContact>) {
         collect(&self.model, &self.data, &self.layout, out);
+        out.extend(self.resting.contacts().copied());
+    }
+
+    /// Whether a piece sleeps at rest ([`super::resting`]); false for an unknown piece.
+    pub fn piece_asleep(&self, piece: usize) -> bool {
+        self.resting.is_asleep(piece)
     }
 
     /// The classified contacts of the last step's collision pass.

@@ -71,27 +71,35 @@ pub struct CellContact {
     pub pos: [f64; 3],
 }
 
+/// The classified form of one MuJoCo contact (`None` for a geom id out of range).
+pub fn classify_contact(
+    model: &Model,
+    layout: &CellLayout,
+    c: &crate::mujoco::Contact,
+) -> Option<CellContact> {
+    let geom_body = model.geom_bodyid();
+    let (&b1, &b2) = (geom_body.get(c.geom1)?, geom_body.get(c.geom2)?);
+    let (b1, b2) = (b1.max(0) as usize, b2.max(0) as usize);
+    let (o1, o2) = (*layout.owner.get(b1)?, *layout.owner.get(b2)?);
+    Some(CellContact {
+        kind: classify(o1, o2),
+        body1: b1,
+        body2: b2,
+        owner1: o1,
+        owner2: o2,
+        dist: c.dist,
+        pos: c.pos,
+    })
+}
+
 /// Appends the classified contacts of the last collision pass to `out`
 /// (clearing it first); allocates only when `out` must grow.
 pub fn collect(model: &Model, data: &Data, layout: &CellLayout, out: &mut Vec<CellContact>) {
     out.clear();
-    let geom_body = model.geom_bodyid();
-    for c in data.contacts() {
-        let (Some(&b1), Some(&b2)) = (geom_body.get(c.geom1), geom_body.get(c.geom2)) else {
-            continue;
-        };
-        let (b1, b2) = (b1.max(0) as usize, b2.max(0) as usize);
-        let (o1, o2) = (layout.owner[b1], layout.owner[b2]);
-        out.push(CellContact {
-            kind: classify(o1, o2),
-            body1: b1,
-            body2: b2,
-            owner1: o1,
-            owner2: o2,
-            dist: c.dist,
-            pos: c.pos,
-        });
-    }
+    out.extend(
+        data.contacts()
+            .filter_map(|c| classify_contact(model, layout, &c)),
+    );
 }
 
 #[cfg(test)]

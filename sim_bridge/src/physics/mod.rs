@@ -11,6 +11,7 @@ pub mod cell_sim;
 pub mod contacts;
 pub mod error;
 pub mod layout;
+pub mod resting;
 pub mod servo;
 pub mod status;
 pub mod trajectory;
