@@ -10,14 +10,19 @@
 //! `NAME=FILE` given (e.g. an older `cell.xml` from git), without sleeping.
 //! Prints, per variant, `mj_step`, `sim_step` and `sim_realtime_factor` (one
 //! simulated second of the bridge): wall median and p10, and the median of
-//! the thread's CPU time (the load-independent number for the long runs).
+//! the thread's CPU time (the load-independent number for the long runs); and
+//! the worst joint tracking error (rad, any joint of either arm, every step)
+//! while both arms run a planned pick-and-place round (`Cell::simple_round`)
+//! at once.
 
 use std::time::Instant;
 
 use tma_bench::Bench;
+use tma_cell::simple_round::PlanarPose;
+use tma_cell::Cell;
 use tma_sim_bridge::bench::{cell_mjcf_path, mj_step_bench, realtime_bench, step_bench};
 use tma_sim_bridge::mujoco::Model;
-use tma_sim_bridge::physics::{ArmSpec, CellSim, SimOptions};
+use tma_sim_bridge::physics::{ArmSpec, ArmTrajectory, CellSim, SimOptions};
 
 /// `(name, MJCF text, whether resting pieces sleep)`.
 fn variants(cell: &str) -> Vec<(String, String, bool)> {
@@ -64,6 +69,38 @@ fn cell(xml: &str, sleep: bool) -> Result<CellSim, String> {
         ..SimOptions::default()
     };
     CellSim::new(model, &specs, options).map_err(|e| e.to_string())
+}
+
+/// Worst |q − q*| (rad) over both arms and every step of both arms' planned rounds.
+fn tracking(cell: &Cell, xml: &str, sleep: bool) -> Result<f64, String> {
+    let mut s = self::cell(xml, sleep)?;
+    let rounds = [
+        ("left", (-0.1, 0.05, 0.3), (-0.1, 0.4, 0.0)),
+        ("right", (0.1, -0.05, -0.3), (0.1, -0.4, 0.0)),
+    ];
+    let mut end: f64 = 0.0;
+    for (k, (name, pick, place)) in rounds.iter().enumerate() {
+        let arm = cell.arm(name).map_err(|e| e.to_string())?;
+        s.set_arm_joints(k, &arm.home).map_err(|e| e.to_string())?;
+        let pose = |(x, y, yaw)| PlanarPose { x, y, yaw };
+        let round = cell
+            .simple_round(arm, &pose(*pick), &pose(*place))
+            .map_err(|e| format!("{name} round: {e}"))?;
+        let t = ArmTrajectory::from(&round.trajectory);
+        end = end.max(0.05 + t.duration());
+        s.execute(k, t, 0.05, k as i64).map_err(|e| e.to_string())?;
+    }
+    let mut worst: f64 = 0.0;
+    while s.time() < end + 0.5 {
+        s.step().map_err(|e| e.to_string())?;
+        for k in 0..2 {
+            let st = s.arm_status(k).map_err(|e| e.to_string())?;
+            for (q, q_set) in st.q.iter().zip(&st.q_setpoint) {
+                worst = worst.max((q - q_set).abs());
+            }
+        }
+    }
+    Ok(worst)
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -133,8 +170,20 @@ fn main() {
             std::process::exit(1);
         }
     };
+    let planned = match Cell::load(path.parent().unwrap_or(std::path::Path::new("."))) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("the cell next to {}: {e}", path.display());
+            std::process::exit(1);
+        }
+    };
     let mut rows = Vec::new();
+    let mut errors = Vec::new();
     for (name, xml, sleep) in variants(&text) {
+        errors.push(tracking(&planned, &xml, sleep).unwrap_or_else(|e| {
+            eprintln!("variant {name}: tracking: {e}");
+            f64::NAN
+        }));
         match (cell(&xml, false), cell(&xml, sleep), cell(&xml, sleep)) {
             (Ok(a), Ok(b), Ok(c)) => rows.push((
                 name,
@@ -160,13 +209,13 @@ fn main() {
     }
     println!("wall median / wall p10 / thread-CPU median, µs; the bridge per simulated second");
     println!(
-        "{:<13} {:>24} {:>24} {:>30}",
-        "variant", "mj_step", "sim_step", "sim_realtime_factor"
+        "{:<13} {:>24} {:>24} {:>30} {:>16}",
+        "variant", "mj_step", "sim_step", "sim_realtime_factor", "tracking"
     );
-    for (name, series) in &rows {
+    for ((name, series), err) in rows.iter().zip(&errors) {
         let [m, s, r] = [series[0].stats(), series[1].stats(), series[2].stats()];
         println!(
-            "{name:<13} {:>7.1} {:>7.1} {:>7.1}   {:>7.1} {:>7.1} {:>7.1}   {:>8.0} {:>8.0} {:>8.0} ({:.1}x cpu)",
+            "{name:<13} {:>7.1} {:>7.1} {:>7.1}   {:>7.1} {:>7.1} {:>7.1}   {:>8.0} {:>8.0} {:>8.0} ({:.1}x cpu) {err:.3e} rad",
             m[0],
             m[1],
             m[2],

@@ -1,14 +1,15 @@
-//! This crate's entries for `tma bench`: `sim_step`, and how `sim_realtime_factor` derives from it.
+//! This crate's entries for `tma bench`: `sim_step`, `mj_step` and `sim_realtime_factor`.
 //!
 //! * `sim_step`: one physics step ([`CellSim::step`]: `mj_step1`, the servo of
 //!   both arms, `mj_step2`) of the generated two-iiwa cell while both arms move
-//!   (each swings ±0.2 rad around its start position on every joint, so there
-//!   are contacts of the pieces with the table and constraint work as in a run).
+//!   (each swings ±0.2 rad around its start position on every joint); the
+//!   pieces rest on the table and, as in a run, sleep there after 0.25 s
+//!   ([`crate::physics::resting`]).
 //! * `mj_step`: one bare `mj_step` of the same cell, without `CellSim`: both
 //!   arms' position servos swing out 0.2 rad and back in the same 2 s, gravity
-//!   compensated from the previous step's `qfrc_bias`. `sim_step − mj_step` is
-//!   what `CellSim` (trajectory sampling, servo, the `mj_step1`/`mj_step2`
-//!   split) adds on top of MuJoCo.
+//!   compensated from the previous step's `qfrc_bias`, every piece awake on the
+//!   table (16 contacts). `sim_step − mj_step` is what `CellSim` adds (servo,
+//!   trajectory sampling) minus what its sleeping pieces save.
 //! * `sim_realtime_factor`: one repetition is one simulated second of the
 //!   bridge as `--speed max` runs it, without the network: every physics step
 //!   of both moving arms plus every message the bridge builds and encodes in

@@ -51,6 +51,21 @@ impl Model {
         self.run(data, "mj_kinematics", sys::mj_kinematics)
     }
 
+    /// The dense joint-space inertia (row-major nv × nv, armature included) of
+    /// the last position pass (`mj_fullM` of `data.qM`).
+    pub fn full_inertia(&self, data: &Data) -> Result<Vec<f64>, MjError> {
+        self.check(data)?;
+        let nv = self.nv();
+        let mut out = vec![0.0; nv * nv];
+        let (m, qm) = (self.as_ptr(), data.qm().as_ptr());
+        // SAFETY: `out` holds nv * nv values and `qm` the model's nM values of a
+        // matching data (checked above); mj_fullM only reads `m` and `qm`.
+        guarded("mj_fullM", || unsafe {
+            sys::mj_fullM(m, out.as_mut_ptr(), qm)
+        })?;
+        Ok(out)
+    }
+
     /// Resets `data` to the reference state (`mj_resetData`) and clears its poison.
     pub fn reset(&self, data: &mut Data) -> Result<(), MjError> {
         if data.layout() != self.layout() {

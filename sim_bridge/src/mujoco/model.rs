@@ -319,6 +319,8 @@ impl Model {
         geom_conaffinity: i32, ngeom, 1);
     model_array!(#[allow(non_snake_case)] /// Address of each dof's diagonal entry in `qM`.
         dof_Madr: i32, nv, 1);
+    model_array!(/// Damping of each dof, N·m·s/rad or N·s/m (`dof_damping`).
+        dof_damping: f64, nv, 1);
     model_array!(/// Transmission type of each actuator (`mjtTrn`: 0 joint).
         actuator_trntype: i32, nu, 1);
     model_array!(/// Transmission target ids, two per actuator.
