@@ -4,10 +4,11 @@
 //! `cargo run --release -p tma-sim-bridge --example sim_variants -- [NAME=FILE ...]`
 //!
 //! Variants: `cell` (the committed `models/cell.xml`), each of its speed
-//! settings undone: `awake` (`CellSim` without sleeping pieces, as `mj_step`
-//! always is), `implicit` (`integrator="implicit"`), `dense` (dense
-//! Jacobians), `base contact` (without the link0–link1 excludes); and every
-//! `NAME=FILE` given (e.g. an older `cell.xml` from git), without sleeping.
+//! settings undone: `newton` (`CellSim` always with Newton), `awake` (without
+//! sleeping pieces, as `mj_step` always is), `implicit`
+//! (`integrator="implicit"`), `dense` (dense Jacobians), `base contact`
+//! (without the link0–link1 excludes); and every `NAME=FILE` given (e.g. an
+//! older `cell.xml` from git), with neither run-time speed-up of `CellSim`.
 //! Prints, per variant, `mj_step`, `sim_step` and `sim_realtime_factor` (one
 //! simulated second of the bridge): wall median and p10, and the median of
 //! the thread's CPU time (the load-independent number for the long runs); and
@@ -24,25 +25,54 @@ use tma_sim_bridge::bench::{cell_mjcf_path, mj_step_bench, realtime_bench, step_
 use tma_sim_bridge::mujoco::Model;
 use tma_sim_bridge::physics::{ArmSpec, ArmTrajectory, CellSim, SimOptions};
 
-/// `(name, MJCF text, whether resting pieces sleep)`.
-fn variants(cell: &str) -> Vec<(String, String, bool)> {
+/// `CellSim` as it runs: with sleeping pieces and PGS when only limits are active.
+fn fast() -> SimOptions {
+    SimOptions::default()
+}
+
+/// `CellSim` without its run-time speed-ups.
+fn plain() -> SimOptions {
+    SimOptions {
+        resting_pieces_sleep: false,
+        pgs_without_contacts: false,
+        ..fast()
+    }
+}
+
+/// `(name, MJCF text, CellSim options)`.
+fn variants(cell: &str) -> Vec<(String, String, SimOptions)> {
     let undo = |from: &str, to: &str| cell.replace(from, to);
     let mut v = vec![
-        ("cell".to_string(), cell.to_string(), true),
-        ("awake".to_string(), cell.to_string(), false),
+        ("cell".to_string(), cell.to_string(), fast()),
+        (
+            "newton".to_string(),
+            cell.to_string(),
+            SimOptions {
+                pgs_without_contacts: false,
+                ..fast()
+            },
+        ),
+        (
+            "awake".to_string(),
+            cell.to_string(),
+            SimOptions {
+                resting_pieces_sleep: false,
+                ..fast()
+            },
+        ),
         (
             "implicit".into(),
             undo("integrator=\"Euler\"", "integrator=\"implicit\""),
-            true,
+            fast(),
         ),
-        ("dense".into(), undo(" jacobian=\"sparse\"", ""), true),
+        ("dense".into(), undo(" jacobian=\"sparse\"", ""), fast()),
         (
             "base contact".into(),
             cell.lines()
                 .filter(|l| !(l.contains("<exclude") && l.contains("_link0\"")))
                 .collect::<Vec<_>>()
                 .join("\n"),
-            true,
+            fast(),
         ),
     ];
     for arg in std::env::args().skip(1) {
@@ -51,7 +81,7 @@ fn variants(cell: &str) -> Vec<(String, String, bool)> {
             std::process::exit(2);
         };
         match std::fs::read_to_string(file) {
-            Ok(text) => v.push((name.to_string(), text, false)),
+            Ok(text) => v.push((name.to_string(), text, plain())),
             Err(e) => {
                 eprintln!("{file}: {e}");
                 std::process::exit(2);
@@ -61,19 +91,15 @@ fn variants(cell: &str) -> Vec<(String, String, bool)> {
     v
 }
 
-fn cell(xml: &str, sleep: bool) -> Result<CellSim, String> {
+fn cell(xml: &str, options: SimOptions) -> Result<CellSim, String> {
     let specs = [ArmSpec::standard("left"), ArmSpec::standard("right")];
     let model = Model::from_xml_str(xml).map_err(|e| e.to_string())?;
-    let options = SimOptions {
-        resting_pieces_sleep: sleep,
-        ..SimOptions::default()
-    };
     CellSim::new(model, &specs, options).map_err(|e| e.to_string())
 }
 
 /// Worst |q − q*| (rad) over both arms and every step of both arms' planned rounds.
-fn tracking(cell: &Cell, xml: &str, sleep: bool) -> Result<f64, String> {
-    let mut s = self::cell(xml, sleep)?;
+fn tracking(cell: &Cell, xml: &str, options: SimOptions) -> Result<f64, String> {
+    let mut s = self::cell(xml, options)?;
     let rounds = [
         ("left", (-0.1, 0.05, 0.3), (-0.1, 0.4, 0.0)),
         ("right", (0.1, -0.05, -0.3), (0.1, -0.4, 0.0)),
@@ -179,12 +205,12 @@ fn main() {
     };
     let mut rows = Vec::new();
     let mut errors = Vec::new();
-    for (name, xml, sleep) in variants(&text) {
-        errors.push(tracking(&planned, &xml, sleep).unwrap_or_else(|e| {
+    for (name, xml, options) in variants(&text) {
+        errors.push(tracking(&planned, &xml, options).unwrap_or_else(|e| {
             eprintln!("variant {name}: tracking: {e}");
             f64::NAN
         }));
-        match (cell(&xml, false), cell(&xml, sleep), cell(&xml, sleep)) {
+        match (cell(&xml, plain()), cell(&xml, options), cell(&xml, options)) {
             (Ok(a), Ok(b), Ok(c)) => rows.push((
                 name,
                 [

@@ -224,15 +224,17 @@ fn a_pick_and_place_puts_the_piece_in_its_slot_within_1cm_and_5deg() {
     pick_and_place(&cell, &mut sim(&cell));
 }
 
-/// Sleeping pieces (`physics::resting`) change nothing a pick-and-place shows:
+/// `CellSim`'s run-time speed-ups (sleeping pieces, `physics::resting`, and
+/// PGS for steps with only limit rows) change nothing a pick-and-place shows:
 /// the carried piece and the untouched ones end within 0.5 mm of where they end
-/// when every piece is simulated on the table in every step.
+/// when every piece is simulated on the table in every step with Newton.
 #[test]
-fn a_pick_and_place_ends_the_same_with_sleeping_pieces_and_without() {
+fn a_pick_and_place_ends_the_same_with_the_run_time_speed_ups_and_without() {
     let cell = cell();
     let mut asleep = sim(&cell);
     let awake_options = SimOptions {
         resting_pieces_sleep: false,
+        pgs_without_contacts: false,
         ..SimOptions::default()
     };
     let mut awake = sim_with(&cell, awake_options);
@@ -244,7 +246,7 @@ fn a_pick_and_place_ends_the_same_with_sleeping_pieces_and_without() {
         let (b, qb) = awake.piece_pose(p).expect("pose");
         worst = worst.max(max_abs_diff(&a, &b)).max(0.05 * max_abs_diff(&qa, &qb));
     }
-    println!("pick and place, sleeping vs awake pieces: {worst:.2e} m");
+    println!("pick and place, with vs without the speed-ups: {worst:.2e} m");
     assert!(worst < 5e-4, "{worst} m apart");
 }
 

@@ -236,6 +236,23 @@ impl Model {
     pub fn integrator(&self) -> i32 {
         self.raw().opt.integrator
     }
+    /// Constraint solver (`mjtSolver`: 0 PGS, 1 CG, 2 Newton).
+    pub fn solver(&self) -> i32 {
+        self.raw().opt.solver
+    }
+    /// Chooses the constraint solver (`mjtSolver`) from the next `mj_step1` on
+    /// (whether the step projects `efc_AR` for the dual PGS is decided there).
+    pub fn set_solver(&mut self, solver: i32) -> Result<(), MjError> {
+        if !(0..=2).contains(&solver) {
+            return Err(MjError::BadId {
+                kind: "solver",
+                id: solver.max(0) as usize,
+                count: 3,
+            });
+        }
+        self.raw_mut().opt.solver = solver;
+        Ok(())
+    }
 
     /// The id of the named object, `None` when there is no such name.
     pub fn name_to_id(&self, kind: ObjType, name: &str) -> Option<usize> {

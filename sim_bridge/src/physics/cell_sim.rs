@@ -14,7 +14,12 @@
 //!
 //! Pieces resting on the table sleep until something touches them
 //! ([`super::resting`]): held still without their table contacts, which would
-//! otherwise be most of every step's collision and constraint work.
+//! otherwise be most of every step's collision and constraint work. A step
+//! after one without contacts and with every equality off has only joint-limit
+//! rows (the fingers resting on their stops): it is solved with PGS, whose
+//! fixed cost is a fraction of Newton's for a handful of independent rows;
+//! every other step with the model's own solver (both solve the same convex
+//! problem to the model's tolerance).
 
 use std::path::Path;
 
@@ -27,6 +32,9 @@ use super::{ArmTrajectory, PhysicsError, Setpoint};
 use crate::mujoco::{Data, Model};
 
 mod io;
+
+/// `mjSOL_PGS`.
+const PGS: i32 = 0;
 
 /// Tuning of the simulated cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,6 +51,9 @@ pub struct SimOptions {
     /// simulated in contact with the table in every step (the reference the
     /// sleeping is checked against).
     pub resting_pieces_sleep: bool,
+    /// Whether steps after a step without contacts or active equalities use
+    /// PGS (see the module doc); off: always the model's solver.
+    pub pgs_without_contacts: bool,
 }
 
 impl Default for SimOptions {
@@ -52,6 +63,7 @@ impl Default for SimOptions {
             start_tolerance_rad: 0.05,
             grasp_radius_m: 0.05,
             resting_pieces_sleep: true,
+            pgs_without_contacts: true,
         }
     }
 }
@@ -81,6 +93,8 @@ pub struct CellSim {
     options: SimOptions,
     arms: Vec<ArmRuntime>,
     resting: RestingPieces,
+    /// The model's own constraint solver (`mjtSolver`).
+    solver: i32,
 }
 
 impl CellSim {
@@ -101,6 +115,7 @@ impl CellSim {
     ) -> Result<Self, PhysicsError> {
         let layout = CellLayout::discover(&model, specs)?;
         let resting = RestingPieces::new(&mut model, &layout, options.resting_pieces_sleep)?;
+        let model_solver = model.solver();
         let mut data = Data::new(&model)?;
         model.forward(&mut data)?;
         let arms = layout
@@ -121,6 +136,7 @@ impl CellSim {
             options,
             arms,
             resting,
+            solver: model_solver,
         };
         for k in 0..sim.arms.len() {
             sim.apply_fingers(k);
@@ -409,6 +425,13 @@ impl CellSim {
     /// One physics step: state-dependent terms, servo of every arm and
     /// support of the sleeping pieces, integration, then which pieces sleep.
     pub fn step(&mut self) -> Result<(), PhysicsError> {
+        if self.options.pgs_without_contacts {
+            let light = self.data.ncon() == 0 && self.model.eq_active().iter().all(|&a| a == 0);
+            let solver = if light { PGS } else { self.solver };
+            if self.model.solver() != solver {
+                self.model.set_solver(solver)?;
+            }
+        }
         self.model.step1(&mut self.data)?;
         self.resting
             .support(&mut self.model, &mut self.data, &self.layout)?;
