@@ -210,7 +210,11 @@ fn main() {
             eprintln!("variant {name}: tracking: {e}");
             f64::NAN
         }));
-        match (cell(&xml, plain()), cell(&xml, options), cell(&xml, options)) {
+        match (
+            cell(&xml, plain()),
+            cell(&xml, options),
+            cell(&xml, options),
+        ) {
             (Ok(a), Ok(b), Ok(c)) => rows.push((
                 name,
                 [

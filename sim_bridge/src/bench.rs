@@ -59,7 +59,9 @@ pub fn benches() -> Vec<Bench> {
                     v.push(mj_step_bench(raw));
                     v.push(realtime_bench(sim));
                 }
-                (Err(e), _) | (_, Err(e)) => tracing::warn!("mj_step, sim_realtime_factor skipped: {e}"),
+                (Err(e), _) | (_, Err(e)) => {
+                    tracing::warn!("mj_step, sim_realtime_factor skipped: {e}")
+                }
             }
             v
         }

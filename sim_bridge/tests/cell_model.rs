@@ -244,7 +244,9 @@ fn a_pick_and_place_ends_the_same_with_the_run_time_speed_ups_and_without() {
     for p in 0..asleep.layout().pieces.len() {
         let (a, qa) = asleep.piece_pose(p).expect("pose");
         let (b, qb) = awake.piece_pose(p).expect("pose");
-        worst = worst.max(max_abs_diff(&a, &b)).max(0.05 * max_abs_diff(&qa, &qb));
+        worst = worst
+            .max(max_abs_diff(&a, &b))
+            .max(0.05 * max_abs_diff(&qa, &qb));
     }
     println!("pick and place, with vs without the speed-ups: {worst:.2e} m");
     assert!(worst < 5e-4, "{worst} m apart");

@@ -35,7 +35,11 @@ fn resting_pieces_sleep_where_the_table_holds_them_and_keep_their_table_contacts
     let at_one = poses(&asleep);
     asleep.run_until(3.0).expect("run");
     awake.run_until(3.0).expect("run");
-    assert_eq!(poses(&asleep), at_one, "a sleeping piece does not move at all");
+    assert_eq!(
+        poses(&asleep),
+        at_one,
+        "a sleeping piece does not move at all"
+    );
     let mut worst: f64 = 0.0;
     for ((p, _), (q, _)) in poses(&asleep).iter().zip(poses(&awake)) {
         worst = worst.max(common::max_abs_diff(p, &q));
@@ -52,7 +56,11 @@ fn resting_pieces_sleep_where_the_table_holds_them_and_keep_their_table_contacts
             .count()
     };
     assert_eq!(resting(&asleep), resting(&awake));
-    assert!(resting(&asleep) >= 3 * n, "{} table contacts", resting(&asleep));
+    assert!(
+        resting(&asleep) >= 3 * n,
+        "{} table contacts",
+        resting(&asleep)
+    );
 }
 
 #[test]

@@ -22,7 +22,10 @@ fn spectral_radius(s: &CellSim, scale: f64) -> f64 {
         .map(|a| {
             let joint = m.actuator_trnid()[2 * a] as usize;
             let dof = m.jnt_dofadr()[joint] as usize;
-            let (kp, kd) = (m.actuator_gainprm()[10 * a], -m.actuator_biasprm()[10 * a + 2]);
+            let (kp, kd) = (
+                m.actuator_gainprm()[10 * a],
+                -m.actuator_biasprm()[10 * a + 2],
+            );
             (dof, scale * kp, scale * kd)
         })
         .collect();

@@ -482,12 +482,10 @@ impl CellSim {
         }
         self.model.step2(&mut self.data)?;
         let arms = &self.arms;
-        self.resting.settle(
-            &mut self.model,
-            &mut self.data,
-            &self.layout,
-            |piece| arms.iter().any(|a| a.holding.map(|h| h.0) == Some(piece)),
-        )?;
+        self.resting
+            .settle(&mut self.model, &mut self.data, &self.layout, |piece| {
+                arms.iter().any(|a| a.holding.map(|h| h.0) == Some(piece))
+            })?;
         Ok(())
     }
 

@@ -72,7 +72,11 @@ impl RestingPieces {
             .find(|b| enabled && used & b == 0);
         let owner_of = |g: usize| {
             let b = model.geom_bodyid()[g].max(0) as usize;
-            layout.owner.get(b).copied().unwrap_or(BodyOwner::Environment)
+            layout
+                .owner
+                .get(b)
+                .copied()
+                .unwrap_or(BodyOwner::Environment)
         };
         let owners: Vec<BodyOwner> = (0..model.ngeom()).map(owner_of).collect();
         let mut pieces: Vec<Piece> = layout
@@ -162,7 +166,11 @@ impl RestingPieces {
         }
         for (p, l) in self.pieces.iter().zip(&layout.pieces) {
             for k in l.dof..l.dof + 6 {
-                let f = if p.supported { data.qfrc_bias()[k] } else { 0.0 };
+                let f = if p.supported {
+                    data.qfrc_bias()[k]
+                } else {
+                    0.0
+                };
                 data.qfrc_applied_mut()[k] = f;
             }
         }
