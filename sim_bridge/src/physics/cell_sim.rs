@@ -11,17 +11,30 @@
 //! it the arm holds the trajectory's first position (which
 //! [`CellSim::execute`] has checked is near the measured one), after it the
 //! last. Steady-state stepping allocates nothing.
+//!
+//! Pieces resting on the table sleep until something touches them
+//! ([`super::resting`]): held still without their table contacts, which would
+//! otherwise be most of every step's collision and constraint work. A step
+//! after one without contacts and with every equality off has only joint-limit
+//! rows (the fingers resting on their stops): it is solved with PGS, whose
+//! fixed cost is a fraction of Newton's for a handful of independent rows;
+//! every other step with the model's own solver (both solve the same convex
+//! problem to the model's tolerance).
 
 use std::path::Path;
 
 use super::contacts::{collect, CellContact};
 use super::layout::{ArmSpec, CellLayout};
+use super::resting::RestingPieces;
 use super::servo::{joint_ctrl, position_feedforward, Drive, ServoGains};
 use super::status::{ArmStatus, GripperCommand, TrajectoryProgress};
 use super::{ArmTrajectory, PhysicsError, Setpoint};
 use crate::mujoco::{Data, Model};
 
 mod io;
+
+/// `mjSOL_PGS`.
+const PGS: i32 = 0;
 
 /// Tuning of the simulated cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,6 +47,13 @@ pub struct SimOptions {
     /// distance of the arm's TCP site (or, without one, of the gripper-side
     /// body of its weld), m.
     pub grasp_radius_m: f64,
+    /// Whether pieces at rest sleep ([`super::resting`]); off: every piece is
+    /// simulated in contact with the table in every step (the reference the
+    /// sleeping is checked against).
+    pub resting_pieces_sleep: bool,
+    /// Whether steps after a step without contacts or active equalities use
+    /// PGS (see the module doc); off: always the model's solver.
+    pub pgs_without_contacts: bool,
 }
 
 impl Default for SimOptions {
@@ -42,6 +62,8 @@ impl Default for SimOptions {
             gains: ServoGains::default(),
             start_tolerance_rad: 0.05,
             grasp_radius_m: 0.05,
+            resting_pieces_sleep: true,
+            pgs_without_contacts: true,
         }
     }
 }
@@ -70,6 +92,9 @@ pub struct CellSim {
     layout: CellLayout,
     options: SimOptions,
     arms: Vec<ArmRuntime>,
+    resting: RestingPieces,
+    /// The model's own constraint solver (`mjtSolver`).
+    solver: i32,
 }
 
 impl CellSim {
@@ -83,8 +108,14 @@ impl CellSim {
     }
 
     /// Builds the cell around a loaded model.
-    pub fn new(model: Model, specs: &[ArmSpec], options: SimOptions) -> Result<Self, PhysicsError> {
+    pub fn new(
+        mut model: Model,
+        specs: &[ArmSpec],
+        options: SimOptions,
+    ) -> Result<Self, PhysicsError> {
         let layout = CellLayout::discover(&model, specs)?;
+        let resting = RestingPieces::new(&mut model, &layout, options.resting_pieces_sleep)?;
+        let model_solver = model.solver();
         let mut data = Data::new(&model)?;
         model.forward(&mut data)?;
         let arms = layout
@@ -104,6 +135,8 @@ impl CellSim {
             layout,
             options,
             arms,
+            resting,
+            solver: model_solver,
         };
         for k in 0..sim.arms.len() {
             sim.apply_fingers(k);
@@ -173,6 +206,9 @@ impl CellSim {
     /// Also the way out after a MuJoCo error has poisoned the state.
     pub fn reset(&mut self) -> Result<(), PhysicsError> {
         self.model.reset(&mut self.data)?;
+        for p in 0..self.layout.pieces.len() {
+            self.resting.wake(&mut self.model, p)?;
+        }
         for k in 0..self.arms.len() {
             for &(_, eq, _) in &self.layout.arms[k].grasp_welds {
                 self.model.set_eq_active(eq, false)?;
@@ -221,6 +257,7 @@ impl CellSim {
     ) -> Result<(), PhysicsError> {
         let p = self.piece(piece)?;
         let (qa, da) = (p.qpos, p.dof);
+        self.resting.wake(&mut self.model, piece)?;
         self.data.qpos_mut()[qa..qa + 3].copy_from_slice(&pos);
         self.data.qpos_mut()[qa + 3..qa + 7].copy_from_slice(&quat);
         self.data.qvel_mut()[da..da + 6].fill(0.0);
@@ -375,6 +412,7 @@ impl CellSim {
                     }
                 }
                 if let Some((_, piece, eq)) = best {
+                    self.resting.wake(&mut self.model, piece)?;
                     self.model.activate_weld_in_place(&mut self.data, eq)?;
                     self.arms[arm].holding = Some((piece, eq));
                     tracing::debug!(arm = %self.layout.arms[arm].name, piece = %self.layout.pieces[piece].name, "grasp");
@@ -384,9 +422,19 @@ impl CellSim {
         }
     }
 
-    /// One physics step: state-dependent terms, servo of every arm, integration.
+    /// One physics step: state-dependent terms, servo of every arm and
+    /// support of the sleeping pieces, integration, then which pieces sleep.
     pub fn step(&mut self) -> Result<(), PhysicsError> {
+        if self.options.pgs_without_contacts {
+            let light = self.data.ncon() == 0 && self.model.eq_active().iter().all(|&a| a == 0);
+            let solver = if light { PGS } else { self.solver };
+            if self.model.solver() != solver {
+                self.model.set_solver(solver)?;
+            }
+        }
         self.model.step1(&mut self.data)?;
+        self.resting
+            .support(&mut self.model, &mut self.data, &self.layout)?;
         let (kp, kd) = self.options.gains.per_unit_inertia();
         let t = self.data.time();
         let madr = self.model.dof_Madr();
@@ -433,6 +481,11 @@ impl CellSim {
             }
         }
         self.model.step2(&mut self.data)?;
+        let arms = &self.arms;
+        self.resting
+            .settle(&mut self.model, &mut self.data, &self.layout, |piece| {
+                arms.iter().any(|a| a.holding.map(|h| h.0) == Some(piece))
+            })?;
         Ok(())
     }
 
@@ -447,9 +500,17 @@ impl CellSim {
         Ok(n)
     }
 
-    /// The classified contacts of the last step's collision pass into `out` (cleared first).
+    /// The classified contacts of the last step's collision pass into `out`
+    /// (cleared first), with the table contacts of the sleeping pieces as they
+    /// were when the pieces fell asleep.
     pub fn contacts_into(&self, out: &mut Vec<CellContact>) {
         collect(&self.model, &self.data, &self.layout, out);
+        out.extend(self.resting.contacts().copied());
+    }
+
+    /// Whether a piece sleeps at rest ([`super::resting`]); false for an unknown piece.
+    pub fn piece_asleep(&self, piece: usize) -> bool {
+        self.resting.is_asleep(piece)
     }
 
     /// The classified contacts of the last step's collision pass.
