@@ -16,6 +16,19 @@ pub fn segment_segment_distance_sq(
     p2: &Vector3<f64>,
     q2: &Vector3<f64>,
 ) -> f64 {
+    let (c1, c2) = segment_segment_closest(p1, q1, p2, q2);
+    (c1 - c2).norm_squared()
+}
+
+/// The closest points of segments `p1–q1` and `p2–q2` (one on each), what the
+/// separating-plane bound of [`crate::trajectory_pair::still`] needs.
+#[inline]
+pub fn segment_segment_closest(
+    p1: &Vector3<f64>,
+    q1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    q2: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
     const EPS: f64 = 1e-18;
     let d1 = q1 - p1;
     let d2 = q2 - p2;
@@ -25,7 +38,7 @@ pub fn segment_segment_distance_sq(
     let f = d2.dot(&r);
     let (s, t);
     if a <= EPS && e <= EPS {
-        return r.dot(&r);
+        return (*p1, *p2);
     }
     if a <= EPS {
         s = 0.0;
@@ -55,8 +68,7 @@ pub fn segment_segment_distance_sq(
             t = t0;
         }
     }
-    let diff = (p1 + d1 * s) - (p2 + d2 * t);
-    diff.dot(&diff)
+    (p1 + d1 * s, p2 + d2 * t)
 }
 
 /// Separation of two capsules, m; negative when they overlap (by how much the

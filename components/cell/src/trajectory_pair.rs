@@ -11,12 +11,20 @@
 //! micrometres with the defaults) — this is stated in [`PairReport::guarantee`].
 //!
 //! Both trajectories share t = 0; each holds its last position after it ends.
+//!
+//! [`still`] is the same check specialised for one arm moving against the other
+//! standing still (the hybrid strategy's safe point), with a second-order bound
+//! that passes a parked arm at a small clearance in few steps; [`bounds`] holds
+//! the kinematic bounds both need.
 
 use crate::arm_model::DOF;
 use crate::arm_shapes::{ArmShapes, CarriedPiece};
 use crate::cell::{Arm, Cell};
 use crate::collision::{arm_arm_distance, PairDistance};
 use crate::trajectory::JointTrajectory;
+
+pub mod bounds;
+pub mod still;
 
 /// One arm's side of a trajectory pair.
 #[derive(Clone, Copy, Debug)]
