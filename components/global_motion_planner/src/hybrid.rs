@@ -22,12 +22,12 @@
 use crate::error::Result;
 use crate::plan::{ArmTimeline, ExecutionPlan, Resolution, Strategy};
 use crate::planner::ArmPlanner;
-use crate::retime::{reversed, start_from, stop_together, suffix};
+use crate::retime::{reversed, start_from, stop_together};
 use crate::rounds::{RoundMotion, RoundPlan};
 use crate::safe_point::{search, SafePointSearch};
 use crate::simultaneous::run_rounds;
-use crate::verify::{check_pair, PredictedCollision};
-use tma_cell::trajectory::JointTrajectory;
+use crate::verify::PredictedCollision;
+use tma_cell::trajectory_pair::still::StillArm;
 use tma_cell::trajectory_pair::ArmMotion;
 use tma_cell::Cell;
 
@@ -60,11 +60,13 @@ pub struct SafePoint {
     pub evaluations: usize,
 }
 
-const ALWAYS: [(f64, f64); 1] = [(0.0, f64::INFINITY)];
-
 /// The safe-point predicate of one arm order (conditions 2 and 3 of the
 /// module docs; condition 1 is the candidate range), with its
-/// `s`-independent part precomputed.
+/// `s`-independent part precomputed. Both conditions are checks of one arm
+/// moving against the other standing still
+/// ([`tma_cell::Cell::check_against_still`]: the standing arm's capsules
+/// placed once, the mover followed on a window of its own trajectory, so no
+/// candidate builds a trajectory).
 pub struct SafePointPredicate<'a> {
     cell: &'a Cell,
     first: &'a RoundMotion,
@@ -77,8 +79,12 @@ impl<'a> SafePointPredicate<'a> {
     /// The predicate for `first` finishing first, then `second`.
     pub fn new(cell: &'a Cell, first: &'a RoundMotion, second: &'a RoundMotion) -> Self {
         let end = first.trajectory.end_time();
-        let parked = JointTrajectory::hold(first.trajectory.end(), 0.0);
-        let parked_carry: &[(f64, f64)] = if first.is_carrying(end) { &ALWAYS } else { &[] };
+        let piece = cell.carried_piece();
+        let parked = StillArm::new(
+            &cell.arms[first.arm],
+            &first.trajectory.end(),
+            first.is_carrying(end).then_some(&piece),
+        );
         let rev = reversed(&second.trajectory);
         let t2 = second.trajectory.end_time();
         let rev_carry: Vec<(f64, f64)> = second
@@ -86,20 +92,14 @@ impl<'a> SafePointPredicate<'a> {
             .iter()
             .map(|(a, b)| (t2 - b, t2 - a))
             .collect();
-        let piece = cell.carried_piece();
-        let a = ArmMotion {
-            arm: &cell.arms[first.arm],
-            trajectory: &parked,
-            carrying: parked_carry,
-            piece,
-        };
         let b = ArmMotion {
             arm: &cell.arms[second.arm],
             trajectory: &rev,
             carrying: &rev_carry,
             piece,
         };
-        let last_contact = check_pair(cell, &a, &b)
+        let last_contact = cell
+            .check_against_still(&b, (0.0, t2), &parked, &cell.pair_check_options())
             .collision
             .map_or(f64::NEG_INFINITY, |c| t2 - c.time);
         Self {
@@ -115,33 +115,17 @@ impl<'a> SafePointPredicate<'a> {
         if s <= self.last_contact {
             return false;
         }
-        let rest = suffix(&self.first.trajectory, s);
-        let rest_carry: Vec<(f64, f64)> = self
-            .first
-            .carrying
-            .iter()
-            .map(|(a, b)| (a - s, b - s))
-            .collect();
-        let parked = JointTrajectory::hold(self.second.trajectory.position(s), 0.0);
-        let parked_carry: &[(f64, f64)] = if self.second.is_carrying(s) {
-            &ALWAYS
-        } else {
-            &[]
-        };
         let piece = self.cell.carried_piece();
-        let a = ArmMotion {
-            arm: &self.cell.arms[self.first.arm],
-            trajectory: &rest,
-            carrying: &rest_carry,
-            piece,
-        };
-        let b = ArmMotion {
-            arm: &self.cell.arms[self.second.arm],
-            trajectory: &parked,
-            carrying: parked_carry,
-            piece,
-        };
-        check_pair(self.cell, &a, &b).is_clear()
+        let parked = StillArm::new(
+            &self.cell.arms[self.second.arm],
+            &self.second.trajectory.position(s),
+            self.second.is_carrying(s).then_some(&piece),
+        );
+        let window = (s, self.first.trajectory.end_time());
+        let opts = self.cell.pair_check_options();
+        self.cell
+            .check_against_still(&self.first.view(self.cell), window, &parked, &opts)
+            .is_clear()
     }
 }
 
