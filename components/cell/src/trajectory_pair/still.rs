@@ -23,10 +23,10 @@
 
 use super::bounds::{point_bounds, PointBounds};
 use super::{carrying, ArmMotion, PairCheckOptions, PairEvent};
-use crate::arm_model::DOF;
-use crate::arm_shapes::{ArmShapes, CarriedPiece};
+use crate::arm_model::{FrameId, DOF};
+use crate::arm_shapes::{ArmShapes, CarriedPiece, MAX_CAPSULES};
 use crate::cell::{Arm, Cell};
-use crate::collision::{arm_arm_distance, PairDistance};
+use crate::collision::arm_arm_distance;
 use crate::distance_capsule_capsule::segment_segment_closest;
 use crate::fk::ArmFrames;
 use crate::JointVector;
@@ -35,21 +35,38 @@ use nalgebra::Vector3;
 /// Longest step, s (keeps the speed window local).
 const MAX_STEP: f64 = 2.0;
 
-/// The arm that stands still, its capsules placed once.
+/// The arm that stands still, its capsules placed once, with a sphere
+/// around all of them (a mover capsule far from it skips every pair).
 #[derive(Clone, Debug)]
 pub struct StillArm<'a> {
     /// The arm.
     pub arm: &'a Arm,
     /// Its capsules at its pose.
     pub shapes: ArmShapes,
+    /// Centre and radius of a sphere containing every capsule.
+    pub bound: (Vector3<f64>, f64),
 }
 
 impl<'a> StillArm<'a> {
     /// `arm` standing at `q`, holding `carried` if given.
     pub fn new(arm: &'a Arm, q: &JointVector, carried: Option<&CarriedPiece>) -> Self {
+        let shapes = arm.shapes(q, carried);
+        let centers = &shapes.centers[..shapes.len];
+        let (lo, hi) = centers.iter().fold(
+            (
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
+            ),
+            |(lo, hi), c| (lo.inf(c), hi.sup(c)),
+        );
+        let mid = (lo + hi) * 0.5;
+        let radius = (0..shapes.len)
+            .map(|j| (shapes.centers[j] - mid).norm() + shapes.radii[j])
+            .fold(0.0, f64::max);
         Self {
             arm,
-            shapes: arm.shapes(q, carried),
+            shapes,
+            bound: (mid, radius),
         }
     }
 }
@@ -73,28 +90,37 @@ impl StillReport {
     }
 }
 
-/// The mover at one state: capsules, joint axes and speeds.
+/// The mover at one state: capsules and the exact velocities of their ends.
 struct MoverState {
     shapes: ArmShapes,
-    axes: [(Vector3<f64>, Vector3<f64>); DOF],
-    qd: JointVector,
+    /// Velocity of each capsule's `a` and `b` end, m/s.
+    ends: [[Vector3<f64>; 2]; MAX_CAPSULES],
 }
 
 impl MoverState {
-    fn new(arm: &Arm, frames: &ArmFrames, qd: JointVector, piece: Option<&CarriedPiece>) -> Self {
+    fn new(arm: &Arm, frames: &ArmFrames, qd: &JointVector, piece: Option<&CarriedPiece>) -> Self {
         let shapes = ArmShapes::new(&arm.model, frames, piece);
-        let axes = std::array::from_fn(|k| (frames.0[k + 1].z_axis(), frames.0[k + 1].p));
-        Self { shapes, axes, qd }
-    }
-
-    /// Velocity of point `e` of capsule `i`, exact.
-    fn velocity(&self, i: usize, e: &Vector3<f64>) -> Vector3<f64> {
-        // Link frame f moves with joints 0..f (the palm and the TCP with all).
-        let joints = self.shapes.frames[i].0.min(DOF);
-        (0..joints).fold(Vector3::zeros(), |v, k| {
-            let (z, o) = &self.axes[k];
-            v + z.cross(&(e - o)) * self.qd[k]
-        })
+        // Angular velocity and origin velocity of every frame, down the chain:
+        // frame k + 1 turns about its z by joint k; its origin is fixed in frame k;
+        // the palm and the TCP are fixed in the last link.
+        let mut w = [Vector3::zeros(); FrameId::COUNT];
+        let mut v = [Vector3::zeros(); FrameId::COUNT];
+        for f in 1..FrameId::COUNT {
+            let (prev, here) = (&frames.0[f - 1], &frames.0[f]);
+            v[f] = v[f - 1] + w[f - 1].cross(&(here.p - prev.p));
+            w[f] = w[f - 1];
+            if f <= DOF {
+                w[f] += here.z_axis() * qd[f - 1];
+            }
+        }
+        let mut ends = [[Vector3::zeros(); 2]; MAX_CAPSULES];
+        for (i, e) in ends.iter_mut().enumerate().take(shapes.len) {
+            let f = shapes.frames[i].0;
+            let o = frames.0[f].p;
+            let c = &shapes.capsules[i];
+            *e = [c.a, c.b].map(|x| v[f] + w[f].cross(&(x - o)));
+        }
+        Self { shapes, ends }
     }
 }
 
@@ -107,41 +133,61 @@ fn first_root(g: f64, w: f64, a: f64) -> f64 {
 }
 
 /// The step from state `m` against `still` within `horizon` (bounds `b`
-/// valid over it), with the distance at `m`; `Err(nearest pair)` when the
-/// arms are within the margin.
+/// valid over it) and the pair that limits it; `Err` when a capsule pair is
+/// within the margin. The pair that limited the last step (`hint`) goes
+/// first: its step bounds the answer, so most other pairs are skipped.
 fn step(
     m: &MoverState,
-    still: &ArmShapes,
+    still: &StillArm,
     b: &PointBounds,
     margin: f64,
     horizon: f64,
-) -> Result<(f64, f64), PairDistance> {
-    let (sa, sb) = (&m.shapes, still);
-    // The nearest pair first: it decides a collision, and its step (an upper
-    // bound of the answer) lets most other pairs be skipped.
-    let near = arm_arm_distance(sa, sb);
-    if near.distance <= margin {
-        return Err(near);
-    }
-    let (i0, j0) = (near.capsule_a, near.capsule_b);
-    let mut tau = pair_step(m, sb, (i0, j0), b, margin, horizon);
+    hint: (usize, usize),
+) -> Result<(f64, (usize, usize)), ()> {
+    let (sa, sb) = (&m.shapes, &still.shapes);
+    let (centre, radius) = still.bound;
+    let mut limit = hint;
+    let mut tau = if hint.0 < sa.len && hint.1 < sb.len {
+        pair_step(m, sb, hint, b, margin, horizon)?
+    } else {
+        horizon
+    };
     for i in 0..sa.len {
+        let whole = sa.radii[i] + radius + margin + b.speed * tau;
+        if (sa.centers[i] - centre).norm_squared() > whole * whole && i != hint.0 {
+            continue;
+        }
         for j in 0..sb.len {
             // Bounding spheres farther apart than the margin plus the mover's
             // travel within the current step: skip (a squared comparison).
-            let reach = sa.radii[i] + sb.radii[j] + margin + b.speed * tau;
-            if (i, j) == (i0, j0) || (sa.centers[i] - sb.centers[j]).norm_squared() > reach * reach
-            {
+            // Pairs whose spheres are within the margin are always checked.
+            let reach = sa.radii[i] + sb.radii[j] + margin;
+            let apart = sa.centers[i] - sb.centers[j];
+            let d2 = apart.norm_squared();
+            if d2 > (reach + b.speed * tau).powi(2) || (i, j) == hint {
                 continue;
             }
-            tau = pair_step(m, sb, (i, j), b, margin, tau);
+            // The spheres' second-order bound (concave in τ: checking τ suffices).
+            if d2 > reach * reach {
+                let d = d2.sqrt();
+                let vc = (m.ends[i][0] + m.ends[i][1]) * 0.5;
+                let lb = d - reach + apart.dot(&vc) / d * tau - 0.5 * b.acceleration * tau * tau;
+                if lb > 0.0 {
+                    continue;
+                }
+            }
+            let t = pair_step(m, sb, (i, j), b, margin, tau)?;
+            if t < tau {
+                (tau, limit) = (t, (i, j));
+            }
         }
     }
-    Ok((tau, near.distance))
+    Ok((tau, limit))
 }
 
 /// The step (at most `tau`) over which capsule pair `(i, j)` provably stays
-/// beyond the margin: the larger of the first- and second-order bounds.
+/// beyond the margin: the larger of the first- and second-order bounds;
+/// `Err` when it is within the margin.
 fn pair_step(
     m: &MoverState,
     sb: &ArmShapes,
@@ -149,29 +195,33 @@ fn pair_step(
     b: &PointBounds,
     margin: f64,
     tau: f64,
-) -> f64 {
+) -> Result<f64, ()> {
     let (ca, cb) = (&m.shapes.capsules[i], &sb.capsules[j]);
     let (pa, pb) = segment_segment_closest(&ca.a, &ca.b, &cb.a, &cb.b);
     let axis_gap = (pa - pb).norm();
     let radii = ca.radius + cb.radius + margin;
+    if axis_gap <= radii {
+        return Err(());
+    }
     let gap = (axis_gap - radii).max(0.0);
     let first = if b.speed > 0.0 {
         gap / b.speed
     } else {
         f64::INFINITY
     };
-    if first >= tau || axis_gap <= 0.0 {
-        return tau.min(first);
+    if first >= tau {
+        return Ok(tau);
     }
     let n = (pa - pb) / axis_gap;
     let second = [ca.a, ca.b]
         .iter()
-        .map(|e| {
+        .zip(&m.ends[i])
+        .map(|(e, ve)| {
             let g = (n.dot(&(e - pb)) - radii).max(0.0);
-            first_root(g, n.dot(&m.velocity(i, e)), b.acceleration)
+            first_root(g, n.dot(ve), b.acceleration)
         })
         .fold(f64::INFINITY, f64::min);
-    tau.min(first.max(second))
+    Ok(tau.min(first.max(second)))
 }
 
 impl Cell {
@@ -197,36 +247,36 @@ impl Cell {
                 .filter(|a| *a > t)
                 .fold(to, f64::min)
         };
-        let (mut t, mut guess) = (from, opts.min_step.max(0.01));
+        // The first step may be long: bounds over a long window are only
+        // somewhat looser, and a short first guess costs a ramp of steps.
+        let (mut t, mut guess, mut hint) = (from, MAX_STEP.max(opts.min_step), (0, 0));
         let (mut steps, mut guarantee) = (0, f64::INFINITY);
         loop {
             let (q, qd) = traj.sample(t);
             let held = carrying(mover, t);
-            let m = MoverState::new(arm, &arm.fk(&q), qd, held.as_ref());
+            let m = MoverState::new(arm, &arm.fk(&q), &qd, held.as_ref());
             steps += 1;
             let cap = next_pickup(t) - t;
             let horizon = guess.min(cap).min(MAX_STEP);
             let b = point_bounds(traj, &radii, t, t + horizon.max(0.0));
-            let (tau, d) = match step(&m, &still.shapes, &b, opts.margin, horizon) {
-                Ok(x) => x,
-                Err(d) => {
-                    let name =
-                        |a: &Arm, s: &ArmShapes, i: usize| s.link_name(&a.model, i).to_string();
-                    let collision = Some(PairEvent {
-                        time: t,
-                        distance: d.distance,
-                        arm_a: arm.name.clone(),
-                        link_a: name(arm, &m.shapes, d.capsule_a),
-                        arm_b: still.arm.name.clone(),
-                        link_b: name(still.arm, &still.shapes, d.capsule_b),
-                    });
-                    return StillReport {
-                        collision,
-                        steps,
-                        guarantee,
-                    };
-                }
+            let Ok((tau, limit)) = step(&m, still, &b, opts.margin, horizon, hint) else {
+                let d = arm_arm_distance(&m.shapes, &still.shapes);
+                let name = |a: &Arm, s: &ArmShapes, i: usize| s.link_name(&a.model, i).to_string();
+                let collision = Some(PairEvent {
+                    time: t,
+                    distance: d.distance,
+                    arm_a: arm.name.clone(),
+                    link_a: name(arm, &m.shapes, d.capsule_a),
+                    arm_b: still.arm.name.clone(),
+                    link_b: name(still.arm, &still.shapes, d.capsule_b),
+                });
+                return StillReport {
+                    collision,
+                    steps,
+                    guarantee,
+                };
             };
+            hint = limit;
             if t >= to {
                 break;
             }
@@ -234,6 +284,7 @@ impl Cell {
                 guarantee = guarantee.min(opts.margin);
                 tau
             } else {
+                let d = arm_arm_distance(&m.shapes, &still.shapes).distance;
                 guarantee = guarantee.min(d - b.speed * opts.min_step);
                 opts.min_step.min(cap)
             };

@@ -180,3 +180,33 @@ fn suffix(t: &JointTrajectory, s: f64) -> JointTrajectory {
     );
     JointTrajectory::new(out).unwrap_or_else(|_| JointTrajectory::hold(q, 0.0))
 }
+
+#[test]
+fn capsule_end_velocities_are_the_finite_differences() {
+    let c = cell();
+    let arm = &c.arms[1];
+    let (_, rr) = &rounds(1)[0];
+    let piece = c.carried_piece();
+    let h = 1e-6;
+    for k in 1..20 {
+        let t = rr.trajectory.end_time() * k as f64 / 20.0;
+        let (q, qd) = rr.trajectory.sample(t);
+        let m = MoverState::new(arm, &arm.fk(&q), &qd, Some(&piece));
+        let at = |x: f64| arm.shapes(&rr.trajectory.position(x), Some(&piece));
+        let (before, after) = (at(t - h), at(t + h));
+        for i in 0..m.shapes.len {
+            let fd = [
+                (after.capsules[i].a - before.capsules[i].a) / (2.0 * h),
+                (after.capsules[i].b - before.capsules[i].b) / (2.0 * h),
+            ];
+            for e in 0..2 {
+                assert!(
+                    (fd[e] - m.ends[i][e]).norm() < 1e-6,
+                    "capsule {i} end {e} at {t}: {:?} vs {:?}",
+                    fd[e],
+                    m.ends[i][e]
+                );
+            }
+        }
+    }
+}
