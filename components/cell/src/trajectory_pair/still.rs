@@ -33,7 +33,7 @@ use crate::JointVector;
 use nalgebra::Vector3;
 
 /// Longest step, s (keeps the speed window local).
-const MAX_STEP: f64 = 2.0;
+const MAX_STEP: f64 = 1.0;
 
 /// The arm that stands still, its capsules placed once, with a sphere
 /// around all of them (a mover capsule far from it skips every pair).

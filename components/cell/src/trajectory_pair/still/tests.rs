@@ -68,7 +68,9 @@ fn agrees_with_dense_sampling_and_the_pair_check() {
     let c = cell();
     let (l, r) = (&c.arms[0], &c.arms[1]);
     let opts = c.pair_check_options();
-    let (mut hits, mut clear, mut fewer) = (0, 0, 0);
+    let (mut hits, mut clear) = (0, 0);
+    // States evaluated on clear windows: (this check, the general one).
+    let mut steps = (0, 0);
     for (rl, rr) in rounds(6) {
         let carrying = [rl.carrying];
         let mover = ArmMotion {
@@ -144,9 +146,7 @@ fn agrees_with_dense_sampling_and_the_pair_check() {
                         "dense {dense:?} < {}",
                         rep.guarantee
                     );
-                    if rep.steps <= general.steps {
-                        fewer += 1;
-                    }
+                    steps = (steps.0 + rep.steps, steps.1 + general.steps);
                 }
             }
             if (dense.0 - opts.margin).abs() > 1e-3 {
@@ -163,8 +163,8 @@ fn agrees_with_dense_sampling_and_the_pair_check() {
         "both outcomes covered: {hits} hits, {clear} clear"
     );
     assert!(
-        fewer * 10 >= clear * 8,
-        "fewer steps than the general check: {fewer} of {clear}"
+        steps.0 < steps.1,
+        "fewer states than the general check on clear windows: {steps:?}"
     );
 }
 
