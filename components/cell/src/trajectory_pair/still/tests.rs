@@ -199,12 +199,10 @@ fn capsule_end_velocities_are_the_finite_differences() {
                 (after.capsules[i].a - before.capsules[i].a) / (2.0 * h),
                 (after.capsules[i].b - before.capsules[i].b) / (2.0 * h),
             ];
-            for e in 0..2 {
+            for (e, (fd, exact)) in fd.iter().zip(&m.ends[i]).enumerate() {
                 assert!(
-                    (fd[e] - m.ends[i][e]).norm() < 1e-6,
-                    "capsule {i} end {e} at {t}: {:?} vs {:?}",
-                    fd[e],
-                    m.ends[i][e]
+                    (fd - exact).norm() < 1e-6,
+                    "capsule {i} end {e} at {t}: {fd:?} vs {exact:?}"
                 );
             }
         }
