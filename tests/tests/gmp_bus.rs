@@ -11,9 +11,9 @@
 use std::time::{Duration, Instant};
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
+use tma_cli::run_cmd_task::pieces;
 use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::{channels, tma, Message};
-use tma_motion_planner::service::pose_from_frame;
 
 const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
 
@@ -36,17 +36,7 @@ fn task(
 ) -> tma::TaskRequest {
     let cell = Cell::load(MODELS).expect("the committed cell loads");
     let sc = Scenario::random(&cell, 4, seed).expect("seeded scenario");
-    let pieces: Vec<tma::Piece> = sc
-        .pieces
-        .iter()
-        .enumerate()
-        .map(|(i, p)| tma::Piece {
-            id: i as i32 + 1,
-            name: p.id.clone(),
-            pick: pose_from_frame(&cell.grasp_pose(p.pick.x, p.pick.y, p.pick.yaw)),
-            place: pose_from_frame(&cell.grasp_pose(p.place.x, p.place.y, p.place.yaw)),
-        })
-        .collect();
+    let pieces = pieces(&cell, &sc);
     tma::TaskRequest {
         request_id,
         algorithm,
@@ -95,6 +85,14 @@ fn final_sequence(bus: &Recorder, id: i64) -> tma::Sequence {
         .expect("the final sequence")
 }
 
+/// The GMP's verdicts on task `id`'s candidates, in order.
+fn feedback_of(bus: &Recorder, id: i64) -> Vec<tma::SequenceFeedback> {
+    bus.decoded::<tma::SequenceFeedback>(channels::SEQUENCE_FEEDBACK)
+        .into_iter()
+        .filter(|f| f.request_id == id)
+        .collect()
+}
+
 /// The GMP's final status of `id` (DONE or FAILED).
 fn outcome(bus: &Recorder, procs: &Processes, id: i64, timeout: Duration) -> tma::TaskStatus {
     bus.wait_for::<tma::TaskStatus>(channels::TASK_STATUS, timeout, |s| {
@@ -135,11 +133,7 @@ fn cr_bilp_iterates_with_the_gmp_to_a_collision_free_sequence() {
         .into_iter()
         .filter(|s| s.request_id == 1 && s.kind == tma::Sequence::KIND_CANDIDATE)
         .collect();
-    let feedback: Vec<tma::SequenceFeedback> = bus
-        .decoded::<tma::SequenceFeedback>(channels::SEQUENCE_FEEDBACK)
-        .into_iter()
-        .filter(|f| f.request_id == 1)
-        .collect();
+    let feedback = feedback_of(&bus, 1);
     for f in &feedback {
         eprintln!(
             "iteration {}: free {} round {} {}/{} check {:.1} ms {}",
@@ -182,11 +176,7 @@ fn cr_bilp_iterates_with_the_gmp_to_a_collision_free_sequence() {
     );
     let done = outcome(&bus, &procs, 3, Duration::from_secs(45));
     assert_eq!(done.state, tma::TaskStatus::STATE_DONE, "{}", done.error);
-    let fb: Vec<tma::SequenceFeedback> = bus
-        .decoded::<tma::SequenceFeedback>(channels::SEQUENCE_FEEDBACK)
-        .into_iter()
-        .filter(|f| f.request_id == 3)
-        .collect();
+    let fb = feedback_of(&bus, 3);
     assert!(
         fb.len() > 1 && fb.iter().all(|f| !f.collision_free && f.error.is_empty()),
         "{fb:?}"

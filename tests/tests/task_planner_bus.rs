@@ -5,25 +5,15 @@
 use std::time::Duration;
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
+use tma_cli::run_cmd_task::pieces;
 use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::{channels, tma};
-use tma_motion_planner::service::pose_from_frame;
 
 fn task(request_id: i64, algorithm: i8) -> tma::TaskRequest {
     let models = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
     let cell = Cell::load(models).expect("the committed cell loads");
     let sc = Scenario::random(&cell, 4, 3).expect("seeded scenario");
-    let pieces: Vec<tma::Piece> = sc
-        .pieces
-        .iter()
-        .enumerate()
-        .map(|(i, p)| tma::Piece {
-            id: i as i32 + 1,
-            name: p.id.clone(),
-            pick: pose_from_frame(&cell.grasp_pose(p.pick.x, p.pick.y, p.pick.yaw)),
-            place: pose_from_frame(&cell.grasp_pose(p.place.x, p.place.y, p.place.yaw)),
-        })
-        .collect();
+    let pieces = pieces(&cell, &sc);
     tma::TaskRequest {
         request_id,
         algorithm,
