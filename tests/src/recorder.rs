@@ -35,14 +35,17 @@ impl Recorder {
         let mut lcm = Lcm::new(url).unwrap_or_else(|e| panic!("recorder: {e}"));
         let log: Arc<Mutex<Vec<Recorded>>> = Arc::default();
         let l = log.clone();
-        lcm.subscribe_raw(".*", move |ch, data, _| {
-            l.lock().expect("recorder lock").push(Recorded {
-                channel: ch.to_string(),
-                data: data.to_vec(),
-                at: Instant::now(),
+        let sub = lcm
+            .subscribe_raw(".*", move |ch, data, _| {
+                l.lock().expect("recorder lock").push(Recorded {
+                    channel: ch.to_string(),
+                    data: data.to_vec(),
+                    at: Instant::now(),
+                })
             })
-        })
-        .expect("subscribe all");
+            .expect("subscribe all");
+        // Tests compare exact counts; recording must not drop under load.
+        lcm.set_queue_capacity(sub, 0);
         let publisher = lcm.publisher();
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();

@@ -164,6 +164,12 @@ pub struct Received<M> {
     pub msg: M,
 }
 
+/// Messages LCM may queue per subscription before it drops new ones.
+/// LCM's own default, 30, is about 1 ms of a simulation at 50× real time
+/// (its `ARM_STATUS` alone is 400 messages per simulated second), so a
+/// subscriber that paused for a millisecond lost messages.
+pub const QUEUE_CAPACITY: usize = 10_000;
+
 type RawHandler = Box<dyn FnMut(&str, &[u8], i64) + Send>;
 
 struct Subscription {
@@ -275,6 +281,8 @@ impl Lcm {
                 pattern: pattern.to_string(),
             });
         }
+        // SAFETY: `raw` is the live subscription just returned by lcm_subscribe.
+        unsafe { ffi::lcm_subscription_set_queue_capacity(raw, QUEUE_CAPACITY as i32) };
         let id = SubscriptionId(self.next_id);
         self.next_id += 1;
         self.subs.insert(
@@ -317,6 +325,17 @@ impl Lcm {
             let _ = tx.send(r);
         })?;
         Ok((id, rx))
+    }
+
+    /// How many received messages LCM may hold for subscription `id` before
+    /// it drops new ones; 0 means no limit (for record-everything
+    /// subscribers whose handlers are cheap). Unknown ids are ignored.
+    pub fn set_queue_capacity(&mut self, id: SubscriptionId, messages: usize) {
+        if let Some(sub) = self.subs.get(&id) {
+            let n = messages.min(i32::MAX as usize) as i32;
+            // SAFETY: `sub.raw` is a live subscription of this lcm_t.
+            unsafe { ffi::lcm_subscription_set_queue_capacity(sub.raw, n) };
+        }
     }
 
     /// Removes a subscription; its handler is dropped. Unknown ids are ignored.

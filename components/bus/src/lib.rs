@@ -19,5 +19,6 @@ mod stats;
 
 pub use lcm::{
     url_from_env, BusError, Lcm, Publisher, Received, SubscriptionId, DEFAULT_URL, MAX_CHANNEL_LEN,
+    QUEUE_CAPACITY,
 };
 pub use stats::{ChannelCounts, Stats};

@@ -66,6 +66,8 @@ impl Spy {
                 entry.recent.pop_front();
             }
         })?;
+        // Counting is cheap; a spy that drops under load would misreport the bus.
+        lcm.set_queue_capacity(sub, 0);
         Ok(Self { entries, sub })
     }
 
