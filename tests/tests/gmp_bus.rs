@@ -9,13 +9,9 @@
 //!   every piece placed, no arm–arm contact in `CELL_STATE`.
 
 use std::time::{Duration, Instant};
-use tma_cell::scenario::Scenario;
-use tma_cell::Cell;
-use tma_cli::run_cmd_task::pieces;
+use tma_integration_tests::cell_tasks::{outcome, planners, task, MODELS};
 use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::{channels, tma, Message};
-
-const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
 
 /// A seed whose R-BILP sequence collides under simultaneous execution and
 /// whose third candidate is collision-free (found in process with the GMP's
@@ -24,58 +20,6 @@ const SEED: u64 = 3;
 /// A seed whose every balanced sequence collides (four feasible; CR-BILP
 /// tries them all and falls back to the first).
 const ALL_COLLIDE_SEED: u64 = 5;
-
-/// A 4-piece task of the seeded scenario, the pieces numbered 1.. in scenario
-/// order (as `tma-sim-bridge --seed` numbers them).
-fn task(
-    request_id: i64,
-    algorithm: i8,
-    plan_only: bool,
-    seed: u64,
-    balance: i8,
-) -> tma::TaskRequest {
-    let cell = Cell::load(MODELS).expect("the committed cell loads");
-    let sc = Scenario::random(&cell, 4, seed).expect("seeded scenario");
-    let pieces = pieces(&cell, &sc);
-    tma::TaskRequest {
-        request_id,
-        algorithm,
-        strategy: tma::TaskRequest::STRATEGY_HYBRID,
-        plan_only,
-        balance,
-        max_iterations: 60,
-        num_pieces: pieces.len() as i32,
-        pieces,
-        ..Default::default()
-    }
-}
-
-/// The planners (both MPs, TP, GMP) on `procs`' URL, ready.
-fn planners(procs: &mut Processes, bus: &Recorder) {
-    for arm in ["left", "right"] {
-        procs.spawn(
-            &format!("mp_{arm}"),
-            "tma-motion-planner",
-            &["--arm", arm, "--models", MODELS],
-        );
-    }
-    procs.spawn("tp", "tma-task-planner", &["--feedback-timeout-s", "30"]);
-    procs.spawn(
-        "gmp",
-        "tma-global-motion-planner",
-        &["--models", MODELS, "--bridge-timeout-s", "2"],
-    );
-    for (name, label) in [
-        ("tma-task-planner", "tp"),
-        ("tma-global-motion-planner", "gmp"),
-    ] {
-        assert!(
-            bus.wait_heartbeat(name, Some("ready"), Duration::from_secs(30)),
-            "{name} not ready: {}",
-            procs.stderr_of(label)
-        );
-    }
-}
 
 /// The task planner's final (non-candidate) sequence of task `id`.
 fn final_sequence(bus: &Recorder, id: i64) -> tma::Sequence {
@@ -93,28 +37,12 @@ fn feedback_of(bus: &Recorder, id: i64) -> Vec<tma::SequenceFeedback> {
         .collect()
 }
 
-/// The GMP's final status of `id` (DONE or FAILED).
-fn outcome(bus: &Recorder, procs: &Processes, id: i64, timeout: Duration) -> tma::TaskStatus {
-    bus.wait_for::<tma::TaskStatus>(channels::TASK_STATUS, timeout, |s| {
-        s.request_id == id
-            && (s.state == tma::TaskStatus::STATE_DONE || s.state == tma::TaskStatus::STATE_FAILED)
-    })
-    .unwrap_or_else(|| {
-        panic!(
-            "no outcome for task {id}: {:?}\nTP: {}\nGMP: {}",
-            bus.decoded::<tma::TaskStatus>(channels::TASK_STATUS),
-            procs.stderr_of("tp"),
-            procs.stderr_of("gmp")
-        )
-    })
-}
-
 #[test]
 fn cr_bilp_iterates_with_the_gmp_to_a_collision_free_sequence() {
     let url = unique_url();
     let bus = Recorder::start(&url);
     let mut procs = Processes::new("gmp_cr_bilp", &url);
-    planners(&mut procs, &bus);
+    planners(&mut procs, &bus, &[]);
 
     bus.publish(
         channels::TASK_REQUEST,
@@ -246,7 +174,7 @@ fn the_whole_chain_executes_a_hybrid_plan_in_mujoco() {
         "tma-sim-bridge",
         &["--speed", "max", "--seed", &seed, "--models", MODELS],
     );
-    planners(&mut procs, &bus);
+    planners(&mut procs, &bus, &[]);
     assert!(
         bus.wait_heartbeat("tma-sim-bridge", Some("running"), Duration::from_secs(30)),
         "{}",
