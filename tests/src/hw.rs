@@ -2,7 +2,7 @@
 //! the emulated gripper started on a free port, the trajectories and gripper
 //! commands they send, and the check that commands never jump.
 
-use crate::{bin, Processes};
+use crate::{bin, moves, Processes};
 use std::time::{Duration, Instant};
 use tma_hw_bridge::limits::JointLimits;
 use tma_lcmtypes::drake::LcmtIiwaCommand;
@@ -30,8 +30,8 @@ pub fn spawn_gripper_emu(p: &mut Processes, label: &str, args: &[&str]) -> Strin
 }
 
 /// A rest-to-rest move of `arm` from `from` to `to` in `dur` s (three
-/// samples: the ends at rest, the mid-point at the cubic's 1.5 × mean
-/// velocity), to start at `start_utime` (0: at once).
+/// samples of [`moves::cubic`]: the ends at rest, the mid-point at 1.5 × the
+/// mean velocity), to start at `start_utime` (0: at once).
 pub fn segment(
     id: i64,
     arm: &str,
@@ -40,23 +40,7 @@ pub fn segment(
     dur: f64,
     start_utime: i64,
 ) -> JointTrajectory {
-    let mid: Vec<f64> = from.iter().zip(to).map(|(a, b)| 0.5 * (a + b)).collect();
-    let vmid: Vec<f64> = from
-        .iter()
-        .zip(to)
-        .map(|(a, b)| 1.5 * (b - a) / dur)
-        .collect();
-    JointTrajectory {
-        utime: tma_bus::runtime::now_utime(),
-        trajectory_id: id,
-        arm: arm.into(),
-        start_utime,
-        num_points: 3,
-        num_joints: 7,
-        time_s: vec![0.0, dur / 2.0, dur],
-        position: vec![from.to_vec(), mid, to.to_vec()],
-        velocity: vec![vec![0.0; 7], vmid, vec![0.0; 7]],
-    }
+    moves::cubic(id, arm, from, to, dur, 3, start_utime)
 }
 
 /// Gripper command `id` for `arm`: `action` at full speed and half force.

@@ -11,13 +11,17 @@
 //! * [`cell_tasks`]: the GMP process tests' task requests and planner processes.
 //! * [`hw`]: what the hardware bridge's tests share (emulated gripper,
 //!   trajectories, the per-cycle jump check).
+//! * [`moves`]: smooth joint-space moves to send, and joint differences.
+//! * [`sim`]: the sim bridge on a test's URL, for its process tests.
 #![warn(missing_docs)]
 
 pub mod cell_tasks;
 pub mod hw;
 pub mod lcm_log;
+pub mod moves;
 mod processes;
 mod recorder;
+pub mod sim;
 
 pub use processes::Processes;
 pub use recorder::{Recorded, Recorder};

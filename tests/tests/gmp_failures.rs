@@ -11,6 +11,7 @@
 
 use std::time::{Duration, Instant};
 use tma_integration_tests::cell_tasks::{outcome, planners, task, MODELS};
+use tma_integration_tests::moves::max_abs_diff;
 use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::{channels, tma};
 
@@ -89,12 +90,7 @@ fn arms_stand_still(bus: &Recorder, over: Duration) {
     for (a, s0) in ARMS.iter().zip(&first) {
         let s1 = last(a);
         assert!(s1.bridge_time_s > s0.bridge_time_s, "{a}: the bridge runs");
-        let moved = s0
-            .position
-            .iter()
-            .zip(&s1.position)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
+        let moved = max_abs_diff(&s0.position, &s1.position);
         assert!(moved < 1e-3, "{a} moved {moved} rad while held");
     }
 }
