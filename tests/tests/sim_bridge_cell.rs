@@ -1,34 +1,33 @@
-//! `tma-sim-bridge` as a process: a pick-and-place and an arm–arm collision seen in `CELL_STATE`,
-//! and the drake-iiwa-driver emulation.
+//! `tma-sim-bridge` as a process on a udpm URL of its own per test: a
+//! pick-and-place and an arm–arm collision seen in `CELL_STATE`, and the
+//! drake-iiwa-driver emulation (`IIWA_STATUS` timing, the start-up guard,
+//! commands followed).
 
-mod bus;
-mod common;
-
-use std::sync::mpsc::Receiver;
-use std::time::Duration;
-
-use bus::*;
-use tma_bus::{Lcm, Received};
+use std::time::{Duration, Instant};
 use tma_cell::simple_round::PlanarPose;
 use tma_cell::Cell;
+use tma_integration_tests::cell_tasks::MODELS;
+use tma_integration_tests::moves::{cubic, max_abs_diff};
+use tma_integration_tests::sim::{bridge, first_status, TIMEOUT};
+use tma_integration_tests::{log_dir, Recorder};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
 use tma_lcmtypes::tma::{ArmStatus, CellState, Contact, GripperCommand, GripperStatus};
+use tma_motion_planner::service::trajectory_to_msg;
 
 fn cell() -> Cell {
-    Cell::load(models()).expect("models")
+    Cell::load(MODELS).expect("models")
 }
 
-/// Sends a trajectory and waits until its status says finished (progress 1, idle).
-fn run(
-    lcm: &mut Lcm,
-    rx: &Receiver<Received<ArmStatus>>,
-    arm: &str,
-    id: i64,
-    t: &tma_cell::trajectory::JointTrajectory,
-) -> ArmStatus {
-    send(lcm, &channels::arm_trajectory(arm), &from_cell(arm, id, t));
-    wait_for(lcm, rx, TIMEOUT, |s| {
+/// Sends `t` as trajectory `id` of `arm` and waits until its status says
+/// finished (progress 1, idle); a refusal fails the test with its reason.
+fn run(bus: &Recorder, arm: &str, id: i64, t: &tma_cell::trajectory::JointTrajectory) -> ArmStatus {
+    let msg = tma_lcmtypes::tma::JointTrajectory {
+        trajectory_id: id,
+        ..trajectory_to_msg(t, arm)
+    };
+    bus.publish(&channels::arm_trajectory(arm), &msg);
+    bus.wait_for::<ArmStatus>(&channels::arm_status(arm), TIMEOUT, |s| {
         assert!(
             s.trajectory_id != id || s.state != ArmStatus::STATE_REFUSED,
             "{}",
@@ -39,7 +38,9 @@ fn run(
     .unwrap_or_else(|| panic!("trajectory {id} did not finish"))
 }
 
-fn grip(lcm: &mut Lcm, rx: &Receiver<Received<GripperStatus>>, id: i64, action: i8, want: i8) {
+/// Sends gripper command `id` (`action`) to the left gripper and waits for
+/// its status in state `want`, from a three-finger gripper.
+fn grip(bus: &Recorder, id: i64, action: i8, want: i8) {
     let cmd = GripperCommand {
         utime: 0,
         command_id: id,
@@ -49,10 +50,35 @@ fn grip(lcm: &mut Lcm, rx: &Receiver<Received<GripperStatus>>, id: i64, action: 
         speed: 1.0,
         force: 1.0,
     };
-    send(lcm, &channels::gripper_command("left"), &cmd);
-    let s = wait_for(lcm, rx, TIMEOUT, |s| s.command_id == id && s.state == want)
+    bus.publish(&channels::gripper_command("left"), &cmd);
+    let s = bus
+        .wait_for::<GripperStatus>(&channels::gripper_status("left"), TIMEOUT, |s| {
+            s.command_id == id && s.state == want
+        })
         .unwrap_or_else(|| panic!("gripper command {id} not answered with state {want}"));
     assert_eq!(s.num_fingers, 3);
+}
+
+/// The first `CELL_STATE` satisfying `pred`.
+fn cell_state(bus: &Recorder, pred: impl Fn(&CellState) -> bool) -> Option<CellState> {
+    bus.wait_for::<CellState>(channels::CELL_STATE, TIMEOUT, pred)
+}
+
+/// An arm's home with joint 2 at ±1.2 rad and joint 4 straight, the sign that
+/// moves its TCP towards x = 0: the arm leans towards the other one. (The
+/// sim bridge's in-process collision test leans the arms the same way.)
+fn lean_towards_the_middle(arm: &tma_cell::Arm) -> [f64; 7] {
+    let lean = |sign: f64| {
+        let mut q = arm.home;
+        q[1] = sign * 1.2;
+        q[3] = 0.0;
+        q
+    };
+    if arm.fk_tcp(&lean(1.0)).p.x.abs() < arm.fk_tcp(&lean(-1.0)).p.x.abs() {
+        lean(1.0)
+    } else {
+        lean(-1.0)
+    }
 }
 
 /// Tolerance: the piece rests within 1 cm and 5° (modulo the box's quarter-turn symmetry) of its slot.
@@ -71,29 +97,15 @@ fn a_pick_and_place_over_the_bus_puts_the_piece_in_its_slot() {
             yaw: 0.0,
         },
     );
-    let dir = std::env::temp_dir().join(format!("tma-sim-bridge-pnp-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
-    let file = dir.join("red.json");
+    let file = log_dir("sim_pick_place").join("red.json");
     std::fs::write(&file, format!(r#"{{"pieces":[{{"id":"red","pick":{{"x":{},"y":{},"yaw":{}}},"place":{{"x":{},"y":{},"yaw":{}}}}}]}}"#, pick.x, pick.y, pick.yaw, slot.x, slot.y, slot.yaw)).expect("scenario");
-    let url = unique_url();
-    let _bridge = BridgeProcess::spawn(
-        &url,
-        &[
-            "--speed",
-            "max",
-            "--scenario",
-            file.to_str().expect("utf-8"),
-        ],
+    let scenario = file.to_str().expect("utf-8");
+    let (procs, bus) = bridge(
+        "sim_pick_place",
+        &["--speed", "max", "--scenario", scenario],
     );
-    let mut lcm = Lcm::new(&url).expect("lcm");
-    let (_, arm_rx) = lcm
-        .inbox::<ArmStatus>(&channels::arm_status("left"))
-        .expect("inbox");
-    let (_, grip_rx) = lcm
-        .inbox::<GripperStatus>(&channels::gripper_status("left"))
-        .expect("inbox");
-    let (_, cell_rx) = lcm.inbox::<CellState>(channels::CELL_STATE).expect("inbox");
-    let first = wait_for(&mut lcm, &cell_rx, TIMEOUT, |_| true).expect("CELL_STATE");
+    let first = cell_state(&bus, |_| true)
+        .unwrap_or_else(|| panic!("no CELL_STATE: {}", procs.stderr_of("sim")));
     let red = first
         .pieces
         .iter()
@@ -109,7 +121,7 @@ fn a_pick_and_place_over_the_bus_puts_the_piece_in_its_slot() {
         "the unused pieces"
     );
     let arm = cell.arm("left").expect("left");
-    let s0 = wait_for(&mut lcm, &arm_rx, TIMEOUT, |s| s.num_joints == 7).expect("status");
+    let s0 = first_status(&procs, &bus, "left");
     assert!(
         max_abs_diff(&s0.position, &arm.home) < 1e-3,
         "starts at home"
@@ -121,26 +133,23 @@ fn a_pick_and_place_over_the_bus_puts_the_piece_in_its_slot() {
     let at_slot = ik(cell.grasp_pose(slot.x, slot.y, slot.yaw), &above_slot);
     let p2p = |a: &[f64; 7], b: &[f64; 7]| arm.point_to_point(a, b, 0.3, 0.3);
     run(
-        &mut lcm,
-        &arm_rx,
+        &bus,
         "left",
         1,
         &p2p(&arm.home, &above_pick).then(&p2p(&above_pick, &at_pick)),
     );
     grip(
-        &mut lcm,
-        &grip_rx,
+        &bus,
         1,
         GripperCommand::ACTION_CLOSE,
         GripperStatus::STATE_HOLDING,
     );
-    wait_for(&mut lcm, &cell_rx, TIMEOUT, |c| {
+    cell_state(&bus, |c| {
         c.pieces.iter().any(|p| p.id == 1 && p.held_by == "left")
     })
     .expect("CELL_STATE says the left arm holds the piece");
     run(
-        &mut lcm,
-        &arm_rx,
+        &bus,
         "left",
         2,
         &p2p(&at_pick, &above_pick)
@@ -148,17 +157,13 @@ fn a_pick_and_place_over_the_bus_puts_the_piece_in_its_slot() {
             .then(&p2p(&above_slot, &at_slot)),
     );
     grip(
-        &mut lcm,
-        &grip_rx,
+        &bus,
         2,
         GripperCommand::ACTION_OPEN,
         GripperStatus::STATE_OPEN,
     );
-    let end = run(&mut lcm, &arm_rx, "left", 3, &p2p(&at_slot, &above_slot));
-    let settled = wait_for(&mut lcm, &cell_rx, TIMEOUT, |c| {
-        c.sim_time_s > end.bridge_time_s + 1.0
-    })
-    .expect("CELL_STATE");
+    let end = run(&bus, "left", 3, &p2p(&at_slot, &above_slot));
+    let settled = cell_state(&bus, |c| c.sim_time_s > end.bridge_time_s + 1.0).expect("CELL_STATE");
     let p = settled.pieces.iter().find(|p| p.id == 1).expect("red");
     let (pos, q) = (p.pose.position, p.pose.quaternion);
     let err = (pos[0] - slot.x).hypot(pos[1] - slot.y);
@@ -173,32 +178,25 @@ fn a_pick_and_place_over_the_bus_puts_the_piece_in_its_slot() {
 #[test]
 fn arms_driven_into_each_other_show_an_arm_arm_contact_naming_both_links() {
     let cell = cell();
-    let url = unique_url();
-    let _bridge = BridgeProcess::spawn(&url, &["--speed", "max"]);
-    let mut lcm = Lcm::new(&url).expect("lcm");
-    let (_, cell_rx) = lcm.inbox::<CellState>(channels::CELL_STATE).expect("inbox");
-    let (_, arm_rx) = lcm
-        .inbox::<ArmStatus>(&channels::arm_status("right"))
-        .expect("inbox");
-    wait_for(&mut lcm, &arm_rx, TIMEOUT, |s| s.num_joints == 7).expect("status");
-    let first = wait_for(&mut lcm, &cell_rx, TIMEOUT, |_| true).expect("CELL_STATE");
+    let (procs, bus) = bridge("sim_arm_arm", &["--speed", "max"]);
+    first_status(&procs, &bus, "right");
+    let first = cell_state(&bus, |_| true).expect("CELL_STATE");
     assert!(first
         .contacts
         .iter()
         .all(|c| c.kind != Contact::KIND_ARM_ARM));
     for name in ["left", "right"] {
         let arm = cell.arm(name).expect("arm");
-        let toward = common::lean_towards_the_middle(arm);
-        send(
-            &lcm,
+        let toward = lean_towards_the_middle(arm);
+        bus.publish(
             &channels::arm_trajectory(name),
-            &smooth(name, 7, &arm.home, &toward, 3.0, 31),
+            &cubic(7, name, &arm.home, &toward, 3.0, 31, 0),
         );
     }
-    let hit = wait_for(&mut lcm, &cell_rx, TIMEOUT, |c| {
+    let hit = cell_state(&bus, |c| {
         c.contacts.iter().any(|c| c.kind == Contact::KIND_ARM_ARM)
     })
-    .expect("an arm-arm contact");
+    .unwrap_or_else(|| panic!("an arm-arm contact: {}", procs.stderr_of("sim")));
     let c = hit
         .contacts
         .iter()
@@ -217,40 +215,32 @@ fn arms_driven_into_each_other_show_an_arm_arm_contact_naming_both_links() {
 }
 
 /// `--iiwa-driver`: 14 joints every ~5 ms of the bridge clock; a command within
-/// 0.25 s of the first status is refused (the arm stays); later ones move the arms.
+/// 0.25 s of the first status is refused (the arm stays, the log says why);
+/// later ones move the arms.
 #[test]
 fn the_iiwa_driver_emulation_publishes_status_and_follows_commands() {
-    let url = unique_url();
-    let _bridge = BridgeProcess::spawn(&url, &["--speed", "1.0", "--iiwa-driver"]);
-    let mut lcm = Lcm::new(&url).expect("lcm");
-    let (_, rx) = lcm
-        .inbox::<LcmtIiwaStatus>(channels::IIWA_STATUS)
-        .expect("inbox");
-    let (_, arm_rx) = lcm
-        .inbox::<ArmStatus>(&channels::arm_status("left"))
-        .expect("inbox");
-    let first = wait_for(&mut lcm, &rx, TIMEOUT, |_| true).expect("IIWA_STATUS");
+    let (procs, bus) = bridge("sim_iiwa_driver", &["--speed", "1.0", "--iiwa-driver"]);
+    let status = |pred: &dyn Fn(&LcmtIiwaStatus) -> bool| {
+        bus.wait_for::<LcmtIiwaStatus>(channels::IIWA_STATUS, TIMEOUT, pred)
+    };
+    let first =
+        status(&|_| true).unwrap_or_else(|| panic!("no IIWA_STATUS: {}", procs.stderr_of("sim")));
     assert_eq!(first.num_joints, 14);
     assert!(first.utime > 0);
     let q0 = first.joint_position_measured.clone();
     let mut target = q0.clone();
     target[0] += 0.2;
     target[10] -= 0.2;
-    let cmd = |q: &[f64]| LcmtIiwaCommand {
+    let cmd = LcmtIiwaCommand {
         utime: 0,
         num_joints: 14,
-        joint_position: q.to_vec(),
+        joint_position: target.clone(),
         num_torques: 0,
         joint_torque: vec![],
     };
-    send(&lcm, channels::IIWA_COMMAND, &cmd(&target));
-    let wall0 = std::time::Instant::now();
-    let mut stamps = vec![first.utime];
-    let early = wait_for(&mut lcm, &rx, TIMEOUT, |s| {
-        stamps.push(s.utime);
-        s.utime > first.utime + 200_000
-    })
-    .expect("statuses");
+    bus.publish(channels::IIWA_COMMAND, &cmd);
+    let wall0 = Instant::now();
+    let early = status(&|s| s.utime > first.utime + 200_000).expect("statuses");
     let wall = wall0.elapsed().as_secs_f64();
     assert!(
         wall > 0.15,
@@ -260,6 +250,17 @@ fn the_iiwa_driver_emulation_publishes_status_and_follows_commands() {
         max_abs_diff(&early.joint_position_measured, &q0) < 1e-3,
         "an early command moved the arms"
     );
+    let log = procs.stderr_of("sim");
+    assert!(
+        log.contains("start guard"),
+        "the early command not logged: {log}"
+    );
+    let stamps: Vec<i64> = bus
+        .decoded::<LcmtIiwaStatus>(channels::IIWA_STATUS)
+        .iter()
+        .map(|s| s.utime)
+        .filter(|&u| u >= first.utime && u <= early.utime)
+        .collect();
     let gaps: Vec<i64> = stamps.windows(2).map(|w| w[1] - w[0]).collect();
     let mean = (stamps[stamps.len() - 1] - stamps[0]) as f64 / gaps.len() as f64;
     println!(
@@ -270,19 +271,23 @@ fn the_iiwa_driver_emulation_publishes_status_and_follows_commands() {
     );
     assert!((mean - 5000.0).abs() < 250.0, "mean spacing {mean} µs");
     assert!(gaps.iter().all(|&g| (3000..=7000).contains(&g)), "{gaps:?}");
-    wait_for(&mut lcm, &rx, TIMEOUT, |s| s.utime > first.utime + 300_000).expect("past the guard");
-    let publisher = lcm.publisher();
-    let moved = wait_for(&mut lcm, &rx, TIMEOUT, |s| {
-        // Latest command wins: keep sending it, as a driver client does every cycle.
-        publisher
-            .publish(channels::IIWA_COMMAND, &cmd(&target))
-            .expect("publish");
-        max_abs_diff(&s.joint_position_measured, &target) < 0.01
-    });
-    let _ = moved.expect("the arms reach the commanded setpoints");
-    let st = wait_for(&mut lcm, &arm_rx, Duration::from_secs(30), |s| {
-        s.state == ArmStatus::STATE_HOLDING
-    })
-    .expect("ARM_STATUS");
+    status(&|s| s.utime > first.utime + 300_000).expect("past the guard");
+    // Latest command wins: keep sending it, as a driver client does every cycle.
+    bus.publish_until(
+        channels::IIWA_COMMAND,
+        &cmd,
+        Duration::from_millis(10),
+        channels::IIWA_STATUS,
+        TIMEOUT,
+        |s: &LcmtIiwaStatus| max_abs_diff(&s.joint_position_measured, &target) < 0.01,
+    )
+    .expect("the arms reach the commanded setpoints");
+    let st = bus
+        .wait_for::<ArmStatus>(
+            &channels::arm_status("left"),
+            Duration::from_secs(30),
+            |s| s.state == ArmStatus::STATE_HOLDING,
+        )
+        .expect("ARM_STATUS");
     assert!(st.message.contains("IIWA_COMMAND"), "{}", st.message);
 }
