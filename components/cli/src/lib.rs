@@ -1,6 +1,7 @@
 //! The library behind the `tma` command line, so tests drive the same code.
 #![warn(missing_docs)]
 
+pub mod cell_judge;
 pub mod experiment;
 pub mod experiment_figures;
 pub mod experiment_run;

@@ -1,58 +1,19 @@
 //! What `tma run` sees of one task on the bus: the task planner's and the
 //! global motion planner's `TMA_TASK_STATUS`, CR-BILP's candidates and
 //! verdicts (`TMA_SEQUENCE` / `TMA_SEQUENCE_FEEDBACK`), and MuJoCo's view in
-//! `CELL_STATE` (arm–arm contacts, where the pieces are).
+//! `CELL_STATE` (arm–arm contacts, where the pieces are), judged by
+//! [`CellJudge`](crate::cell_judge::CellJudge).
 //!
 //! [`Watch`] is fed decoded messages and answers with progress lines; it does
 //! no I/O, so its rules are unit-tested. [`Watch::report`] turns what it saw
 //! into the [`Report`](crate::run_cmd_report::Report) printed at the end.
 
-use crate::run_cmd_report::{ContactEpisode, Report};
+use crate::cell_judge::{CellJudge, Target};
+use crate::run_cmd_report::Report;
 use crate::run_cmd_task::{ALGORITHMS, OBJECTIVES, SAFE_POINTS, STRATEGIES};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
-use tma_cell::scenario::Scenario;
-use tma_cell::Cell;
-use tma_lcmtypes::tma::{CellState, Contact, Sequence, SequenceFeedback, TaskRequest, TaskStatus};
-
-/// A piece counts as placed within this distance of its place pose, m.
-pub const PLACE_TOLERANCE_M: f64 = 0.02;
-/// … and within this yaw of it (modulo a half turn: a box looks the same), rad.
-pub const PLACE_TOLERANCE_YAW: f64 = 10.0 * std::f64::consts::PI / 180.0;
-/// Before the task, a piece must lie this near its pick pose, m.
-pub const PICK_TOLERANCE_M: f64 = 0.02;
-
-/// Where one piece of the task starts and must end (world frame).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Target {
-    /// Bus id (1-based scenario order).
-    pub id: i32,
-    /// Scenario name.
-    pub name: String,
-    /// Pick (x, y, yaw).
-    pub pick: [f64; 3],
-    /// Place (x, y, yaw).
-    pub place: [f64; 3],
-    /// Height of the piece's centre resting on the table, m.
-    pub z: f64,
-}
-
-/// The targets of `scenario` in `cell`, numbered as on the bus.
-pub fn targets(cell: &Cell, scenario: &Scenario) -> Vec<Target> {
-    let z = cell.table_top() + 0.5 * cell.piece_size().z;
-    scenario
-        .pieces
-        .iter()
-        .enumerate()
-        .map(|(i, p)| Target {
-            id: i as i32 + 1,
-            name: p.id.clone(),
-            pick: [p.pick.x, p.pick.y, p.pick.yaw],
-            place: [p.place.x, p.place.y, p.place.yaw],
-            z,
-        })
-        .collect()
-}
+use tma_lcmtypes::tma::{CellState, Sequence, SequenceFeedback, TaskRequest, TaskStatus};
 
 /// How a task ended, as far as the bus says.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,7 +27,7 @@ pub enum Outcome {
 /// Everything seen about one request.
 pub struct Watch {
     request: TaskRequest,
-    targets: Vec<Target>,
+    judge: CellJudge,
     tp_plan: Option<Value>,
     tp_planning_ms: Option<f64>,
     gmp_status: Option<TaskStatus>,
@@ -77,9 +38,6 @@ pub struct Watch {
     candidates: BTreeSet<i32>,
     verdicts: BTreeMap<i32, SequenceFeedback>,
     final_sequence: Option<Sequence>,
-    contacts: Vec<ContactEpisode>,
-    in_contact: bool,
-    cell: Option<CellState>,
     exec_sim_start: Option<f64>,
     exec_sim_end: Option<f64>,
 }
@@ -89,7 +47,7 @@ impl Watch {
     pub fn new(request: TaskRequest, targets: Vec<Target>) -> Self {
         Self {
             request,
-            targets,
+            judge: CellJudge::new(targets),
             tp_plan: None,
             tp_planning_ms: None,
             gmp_status: None,
@@ -100,9 +58,6 @@ impl Watch {
             candidates: BTreeSet::new(),
             verdicts: BTreeMap::new(),
             final_sequence: None,
-            contacts: Vec::new(),
-            in_contact: false,
-            cell: None,
             exec_sim_start: None,
             exec_sim_end: None,
         }
@@ -120,7 +75,7 @@ impl Watch {
 
     /// The latest `CELL_STATE`, if any.
     pub fn cell_state(&self) -> Option<&CellState> {
-        self.cell.as_ref()
+        self.judge.cell_state()
     }
 
     /// A task status; `t_s` is the wall time since the request was sent.
@@ -138,12 +93,12 @@ impl Watch {
         }
         if s.state == TaskStatus::STATE_EXECUTING && self.executing_since_s.is_none() {
             self.executing_since_s = Some(t_s);
-            self.exec_sim_start = self.cell.as_ref().map(|c| c.sim_time_s);
+            self.exec_sim_start = self.cell_state().map(|c| c.sim_time_s);
         }
         match s.state {
             TaskStatus::STATE_DONE => {
                 self.outcome = Some(Outcome::Done);
-                self.exec_sim_end = self.cell.as_ref().map(|c| c.sim_time_s);
+                self.exec_sim_end = self.cell_state().map(|c| c.sim_time_s);
             }
             TaskStatus::STATE_FAILED | TaskStatus::STATE_CANCELLED => {
                 let why = if s.error.is_empty() {
@@ -239,78 +194,25 @@ impl Watch {
 
     /// A `CELL_STATE` from the sim bridge: arm–arm contacts start or end.
     pub fn on_cell_state(&mut self, c: &CellState) -> Option<String> {
-        let arm_arm: Vec<&Contact> = c
-            .contacts
-            .iter()
-            .filter(|k| k.kind == Contact::KIND_ARM_ARM)
-            .collect();
-        let line = match (arm_arm.first(), self.in_contact) {
-            (Some(k), false) => {
-                self.contacts.push(ContactEpisode {
-                    sim_time_s: c.sim_time_s,
-                    body_a: k.body_a.clone(),
-                    body_b: k.body_b.clone(),
-                    max_depth_m: 0.0,
-                });
-                Some(format!(
-                    "arm–arm contact {} – {} at sim time {:.2} s",
-                    k.body_a, k.body_b, c.sim_time_s
-                ))
-            }
-            _ => None,
-        };
-        if let Some(e) = self.contacts.last_mut().filter(|_| !arm_arm.is_empty()) {
-            for k in &arm_arm {
-                e.max_depth_m = e.max_depth_m.max(k.depth_m);
-            }
-        }
-        self.in_contact = !arm_arm.is_empty();
-        self.cell = Some(c.clone());
-        line
+        self.judge.on_cell_state(c)
     }
 
-    /// Checks that the cell's pieces lie at the task's pick poses (a bridge
-    /// started with another scenario would make the plan meaningless).
+    /// Checks that the cell's pieces lie at the task's pick poses
+    /// ([`CellJudge::check_start`]).
     pub fn check_start(&self, c: &CellState) -> Result<(), String> {
-        for t in &self.targets {
-            let Some(p) = c.pieces.iter().find(|p| p.id == t.id) else {
-                return Err(format!(
-                    "CELL_STATE has no piece with id {} ({:?}); the bridge's scenario has fewer pieces than the task",
-                    t.id, t.name
-                ));
-            };
-            let d = (p.pose.position[0] - t.pick[0]).hypot(p.pose.position[1] - t.pick[1]);
-            if d > PICK_TOLERANCE_M {
-                return Err(format!(
-                    "piece {} ({:?}) lies at ({:.3}, {:.3}), {:.3} m from the task's pick ({:.3}, {:.3}); the bridge was started with another scenario (pass the same --seed/--scenario)",
-                    t.id, t.name, p.pose.position[0], p.pose.position[1], d, t.pick[0], t.pick[1]
-                ));
-            }
-        }
-        Ok(())
+        self.judge.check_start(c)
     }
 
-    /// Which pieces lie at their place pose in `c` (resting, not held).
+    /// Which pieces lie at their place pose in `c` ([`CellJudge::placed`]).
     pub fn placed(&self, c: &CellState) -> Vec<(i32, bool)> {
-        self.targets
-            .iter()
-            .map(|t| {
-                let ok = c.pieces.iter().find(|p| p.id == t.id).is_some_and(|p| {
-                    let [x, y, z] = p.pose.position;
-                    let d = (x - t.place[0]).hypot(y - t.place[1]).hypot(z - t.z);
-                    let yaw_err = half_turn_error(yaw_of(&p.pose.quaternion) - t.place[2]);
-                    p.held_by.is_empty() && d <= PLACE_TOLERANCE_M && yaw_err <= PLACE_TOLERANCE_YAW
-                });
-                (t.id, ok)
-            })
-            .collect()
+        self.judge.placed(c)
     }
 
     /// The report of the task so far; `state` and `error` say how it ended.
     pub fn report(&self, state: &str, error: Option<String>, wall_s: f64) -> Report {
         let gmp = self.gmp_status.as_ref();
         let gmp_json: Option<Value> = gmp.and_then(|s| serde_json::from_str(&s.result_json).ok());
-        let placed = self.cell.as_ref().map(|c| self.placed(c));
+        let placed = self.judge.placed_now();
         let tp = self.tp_plan.as_ref();
         let verdict_count = |free: bool| {
             self.verdicts
@@ -348,16 +250,16 @@ impl Watch {
                 .exec_sim_start
                 .zip(self.exec_sim_end)
                 .map(|(a, b)| b - a),
-            arm_arm_contacts: self.contacts.len(),
-            contacts: self.contacts.clone(),
+            arm_arm_contacts: self.judge.contacts().len(),
+            contacts: self.judge.contacts().to_vec(),
             pieces_placed: placed
                 .as_ref()
                 .map_or(0, |v| v.iter().filter(|(_, ok)| *ok).count()),
-            pieces_total: self.targets.len(),
+            pieces_total: self.judge.targets().len(),
             pieces_not_placed: placed
                 .map(|v| v.iter().filter(|(_, ok)| !ok).map(|(id, _)| *id).collect())
-                .unwrap_or_else(|| self.targets.iter().map(|t| t.id).collect()),
-            placed_seen_by: if self.cell.is_some() {
+                .unwrap_or_else(|| self.judge.targets().iter().map(|t| t.id).collect()),
+            placed_seen_by: if self.cell_state().is_some() {
                 "mujoco"
             } else {
                 "none"
@@ -411,18 +313,6 @@ fn sequence_text(s: &Sequence) -> String {
         .map(|a| format!("{} {:?}", a.arm, a.piece_ids))
         .collect();
     arms.join(", ")
-}
-
-/// The yaw of a (w, x, y, z) quaternion.
-fn yaw_of(q: &[f64; 4]) -> f64 {
-    let [w, x, y, z] = *q;
-    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
-}
-
-/// |angle| folded into [0, π/2]: the error of a yaw modulo a half turn.
-fn half_turn_error(a: f64) -> f64 {
-    let r = a.rem_euclid(std::f64::consts::PI);
-    r.min(std::f64::consts::PI - r)
 }
 
 #[cfg(test)]

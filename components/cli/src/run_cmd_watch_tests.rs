@@ -1,5 +1,5 @@
 use super::*;
-use tma_lcmtypes::tma::{ArmSequence, PieceState, Pose};
+use tma_lcmtypes::tma::{ArmSequence, Contact, PieceState, Pose};
 
 fn target(id: i32) -> Target {
     Target {

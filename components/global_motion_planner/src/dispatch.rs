@@ -148,6 +148,16 @@ impl Dispatch {
         out
     }
 
+    /// The ids of the plan's gripper commands (only the opens with `opens_only`),
+    /// which a [`crate::monitor::Monitor`] watches for.
+    pub fn command_ids(&self, opens_only: bool) -> Vec<i64> {
+        self.gripper
+            .iter()
+            .filter(|g| !opens_only || g.action == GripperAction::Open)
+            .map(|g| g.command_id)
+            .collect()
+    }
+
     /// Whether every gripper command has been returned by [`Dispatch::due`].
     pub fn all_sent(&self) -> bool {
         self.sent == self.gripper.len()

@@ -8,7 +8,7 @@
 use crate::dispatch::{hold, Dispatch, Dwells};
 use crate::messages::{execution_plan, status, Progress};
 use crate::monitor::{Failure, Monitor};
-use crate::plan::{ExecutionPlan, GripperAction};
+use crate::plan::ExecutionPlan;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
@@ -126,24 +126,16 @@ pub fn execute(
     out.start_s = start_s;
     let first_id = now_utime();
     let mut dispatch = Dispatch::new(plan, start_s, opts.dwells, first_id);
-    let ids = |open: bool| -> Vec<i64> {
-        dispatch
-            .gripper
-            .iter()
-            .filter(|g| !open || g.action == GripperAction::Open)
-            .map(|g| g.command_id)
-            .collect()
-    };
     let mut monitor = Monitor::new(
         &dispatch.arms,
         start_s,
         opts.tracking_tolerance_rad,
         opts.bridge_timeout,
-        &ids(true),
-        &ids(false),
+        &dispatch.command_ids(true),
+        &dispatch.command_ids(false),
         Instant::now(),
     );
-    let opens = ids(true).len();
+    let opens = dispatch.command_ids(true).len();
     b.lcm.publish(
         channels::EXECUTION_PLAN,
         &execution_plan(request_id, plan, (start_s * 1e6).round() as i64),
