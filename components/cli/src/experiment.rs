@@ -1,7 +1,8 @@
 //! `tma experiment`: the paper's Section 4 on our cell, in process. Seeded
 //! random configurations run in parallel (rayon), each through every
-//! algorithm variant and strategy ([`crate::experiment_run`]); the results go
-//! to `DIR/results.csv`, `DIR/tables.md` and `DIR/figures/`.
+//! algorithm variant and strategy ([`crate::experiment_run`]), with `--mujoco`
+//! every plan also in the physics ([`crate::experiment_mujoco`]); the results
+//! go to `DIR/results.csv`, `DIR/tables.md` and `DIR/figures/`.
 
 use crate::experiment_figures::{box_plot_svg, write_png};
 use crate::experiment_run::{csv_rows, run_config, ConfigResult, CSV_HEADER, VARIANTS};
@@ -34,6 +35,8 @@ pub struct ExperimentOptions {
     pub out: PathBuf,
     /// Show a progress bar on standard error.
     pub progress: bool,
+    /// Also run every plan in MuJoCo ([`crate::experiment_mujoco`]).
+    pub mujoco: bool,
 }
 
 /// What the run took and what it wrote.
@@ -43,6 +46,8 @@ pub struct ExperimentSummary {
     pub wall_s: f64,
     /// Configurations that could not be set up.
     pub failed: usize,
+    /// Wall time of every plan run in MuJoCo, s (empty without `mujoco`).
+    pub mujoco_wall_s: Vec<f64>,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -91,6 +96,7 @@ pub fn run(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
                 o.pieces,
                 strategies,
                 o.safe_point,
+                o.mujoco.then_some(o.models.as_path()),
             );
             bar.inc(1);
             r
@@ -121,7 +127,7 @@ pub fn run(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
     );
     write(
         &o.out.join("tables.md"),
-        &tables(&results, strategies, &header),
+        &tables(&results, strategies, o.mujoco, &header),
         &mut files,
     )?;
     for &s in strategies {
@@ -154,6 +160,10 @@ pub fn run(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
     Ok(ExperimentSummary {
         wall_s,
         failed: results.iter().filter(|c| c.error.is_some()).count(),
+        mujoco_wall_s: results
+            .iter()
+            .flat_map(|c| c.mujoco_wall_s.clone())
+            .collect(),
         files,
     })
 }
@@ -182,6 +192,11 @@ pub struct Args {
     /// Output folder (results.csv, tables.md, figures/)
     #[arg(long)]
     out: PathBuf,
+    /// Also execute every plan in MuJoCo (in process: the GMP's dispatch into the
+    /// sim bridge library); results.csv and tables.md add executed times,
+    /// arm–arm contacts and placement success
+    #[arg(long)]
+    mujoco: bool,
 }
 
 /// A strategy name, or `none`.
@@ -203,11 +218,21 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         strategies: args.strategies.into_iter().flatten().collect(),
         out: args.out,
         progress: true,
+        mujoco: args.mujoco,
     })?;
     println!(
         "{} configurations in {:.1} s ({} could not be set up)",
         args.configs, summary.wall_s, summary.failed
     );
+    if args.mujoco {
+        let mut w = summary.mujoco_wall_s.clone();
+        w.sort_by(f64::total_cmp);
+        println!(
+            "{} plans run in MuJoCo, wall per plan median {:.2} s",
+            w.len(),
+            crate::experiment_stats::quantile(&w, 0.5)
+        );
+    }
     for f in &summary.files {
         println!("{}", f.display());
     }

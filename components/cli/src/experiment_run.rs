@@ -1,15 +1,18 @@
 //! One configuration of the experiment: every algorithm variant on one
 //! seeded scenario, its sequence checked for collisions, and every strategy
 //! executed on it. Identical sequences (BSEQ is usually R-BILP's) share their
-//! strategy plans.
+//! strategy plans. With MuJoCo ([`Physics`]), every distinct plan is also run
+//! in the physics.
 
+use crate::experiment_mujoco::{MujocoRun, Physics};
 use crate::pipeline::{strategy_options, Session, Task};
 use crate::pipeline_report::serde_name;
 use std::collections::HashMap;
+use std::path::Path;
 use std::sync::Arc;
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
-use tma_global_motion_planner::{SafePointSearch, Strategy};
+use tma_global_motion_planner::{Planned, SafePointSearch, Strategy};
 use tma_task_planner::enumerate::random_sequences;
 use tma_task_planner::{Algorithm, BalanceRule, Objective, Sequence, Space};
 
@@ -41,6 +44,8 @@ pub struct Execution {
     pub gmp_ms: f64,
     /// Why it could not be planned.
     pub error: Option<String>,
+    /// The plan run in MuJoCo (with `--mujoco` and a plan).
+    pub mujoco: Option<MujocoRun>,
 }
 
 /// One variant on one configuration.
@@ -83,17 +88,46 @@ pub struct ConfigResult {
     pub random_mean_s: f64,
     /// Per variant, in [`VARIANTS`] order.
     pub runs: Vec<VariantRun>,
+    /// Wall time of every plan simulated in MuJoCo (shared plans once), s.
+    pub mujoco_wall_s: Vec<f64>,
     /// Why the configuration could not be set up.
     pub error: Option<String>,
 }
 
 type Key = (Vec<Vec<usize>>, &'static str);
 
+/// The row of one strategy's plan (or why there is none), run in `physics` if given.
+pub fn execution(
+    strategy: Strategy,
+    planned: anyhow::Result<Planned>,
+    physics: Option<Physics>,
+) -> Execution {
+    match planned {
+        Ok(p) => Execution {
+            strategy,
+            makespan_s: p.plan.makespan_s(),
+            predicted: p.plan.predicted.iter().filter(|c| c.is_some()).count(),
+            gmp_ms: p.rounds_ms + p.strategy_ms,
+            error: None,
+            mujoco: physics.map(|m| m.execute(&p.plan)),
+        },
+        Err(e) => Execution {
+            strategy,
+            makespan_s: f64::NAN,
+            predicted: 0,
+            gmp_ms: 0.0,
+            error: Some(format!("{e:#}")),
+            mujoco: None,
+        },
+    }
+}
+
 fn execute_all(
     session: &Session,
     plan: &tma_task_planner::Plan,
     strategies: &[Strategy],
     safe_point: SafePointSearch,
+    physics: Option<Physics>,
     done: &mut HashMap<Key, Execution>,
 ) -> Vec<Execution> {
     let opts = strategy_options(safe_point);
@@ -104,22 +138,7 @@ fn execute_all(
             if let Some(e) = done.get(&key) {
                 return e.clone();
             }
-            let e = match session.execute(plan, strategy, &opts) {
-                Ok(p) => Execution {
-                    strategy,
-                    makespan_s: p.plan.makespan_s(),
-                    predicted: p.plan.predicted.iter().filter(|c| c.is_some()).count(),
-                    gmp_ms: p.rounds_ms + p.strategy_ms,
-                    error: None,
-                },
-                Err(e) => Execution {
-                    strategy,
-                    makespan_s: f64::NAN,
-                    predicted: 0,
-                    gmp_ms: 0.0,
-                    error: Some(format!("{e:#}")),
-                },
-            };
+            let e = execution(strategy, session.execute(plan, strategy, &opts), physics);
             done.insert(key, e.clone());
             e
         })
@@ -137,7 +156,8 @@ fn random_mean(task: &Task, n: usize, seed: u64) -> anyhow::Result<f64> {
     Ok(total / n as f64)
 }
 
-/// Runs every variant and strategy on configuration `config` (scenario seed `seed`).
+/// Runs every variant and strategy on configuration `config` (scenario seed
+/// `seed`); with `mujoco` (the models folder) every distinct plan also in MuJoCo.
 pub fn run_config(
     cell: &Arc<Cell>,
     config: usize,
@@ -145,6 +165,7 @@ pub fn run_config(
     pieces: usize,
     strategies: &[Strategy],
     safe_point: SafePointSearch,
+    mujoco: Option<&Path>,
 ) -> ConfigResult {
     let mut out = ConfigResult {
         config,
@@ -152,12 +173,13 @@ pub fn run_config(
         estimate_ms: f64::NAN,
         random_mean_s: f64::NAN,
         runs: Vec::new(),
+        mujoco_wall_s: Vec::new(),
         error: None,
     };
-    let task = Scenario::random(cell, pieces, seed)
+    let setup = Scenario::random(cell, pieces, seed)
         .map_err(anyhow::Error::from)
-        .and_then(|s| Task::new(cell.clone(), &s));
-    let task = match task {
+        .and_then(|s| Ok((Task::new(cell.clone(), &s)?, s)));
+    let (task, scenario) = match setup {
         Ok(t) => t,
         Err(e) => {
             out.error = Some(format!("{e:#}"));
@@ -167,6 +189,10 @@ pub fn run_config(
     out.estimate_ms = task.estimate_ms;
     out.random_mean_s = random_mean(&task, RANDOM_SEQUENCES, seed).unwrap_or(f64::NAN);
     let session = task.session();
+    let physics = mujoco.map(|models| Physics {
+        models,
+        scenario: &scenario,
+    });
     let mut done = HashMap::new();
     for (v, (_, algorithm, objective)) in VARIANTS.iter().enumerate() {
         let mut run = VariantRun {
@@ -194,18 +220,22 @@ pub fn run_config(
                 run.collision_check_ms = plan.timings.collision_check_ms;
                 if plan.valid {
                     run.executions =
-                        execute_all(&session, &plan, strategies, safe_point, &mut done);
+                        execute_all(&session, &plan, strategies, safe_point, physics, &mut done);
                 }
             }
             Err(e) => run.error = Some(format!("{e:#}")),
         }
         out.runs.push(run);
     }
+    out.mujoco_wall_s = done
+        .values()
+        .filter_map(|e| e.mujoco.as_ref().map(|m| m.wall_s))
+        .collect();
     out
 }
 
 /// The CSV header of [`csv_rows`].
-pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,executed_makespan_s,predicted_collisions,gmp_ms,error";
+pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,executed_makespan_s,predicted_collisions,gmp_ms,error,executed_s,arm_arm_contacts,pieces_placed,pieces_total,execution_error";
 
 fn field(x: f64) -> String {
     if x.is_finite() {
@@ -221,7 +251,7 @@ pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
     let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
     if let Some(e) = &c.error {
         return vec![format!(
-            "{},{},,,,,,,,,,,,,,,{}",
+            "{},{},,,,,,,,,,,,,,,{},,,,,",
             c.config,
             c.seed,
             quote(e)
@@ -250,11 +280,21 @@ pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
         );
         if r.executions.is_empty() {
             let err = r.error.as_deref().map_or(String::new(), quote);
-            rows.push(format!("{head},,{common},,,,{err}"));
+            rows.push(format!("{head},,{common},,,,{err},,,,,"));
         }
         for e in &r.executions {
+            let mujoco = e.mujoco.as_ref().map_or(",,,,".to_string(), |m| {
+                format!(
+                    "{},{},{},{},{}",
+                    field(m.executed_s),
+                    m.arm_arm_contacts,
+                    m.pieces_placed,
+                    m.pieces_total,
+                    m.error.as_deref().map_or(String::new(), quote)
+                )
+            });
             rows.push(format!(
-                "{head},{},{common},{},{},{},{}",
+                "{head},{},{common},{},{},{},{},{mujoco}",
                 e.strategy.name(),
                 field(e.makespan_s),
                 e.predicted,

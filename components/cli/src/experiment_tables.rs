@@ -1,8 +1,10 @@
 //! `tables.md`: the paper's Section 4 tables on our cell, with the paper's
-//! numbers (DESIGN.md) beside ours where it reports them.
+//! numbers (DESIGN.md) beside ours where it reports them, and with
+//! `--mujoco` the plans as MuJoCo executed them.
 
-use crate::experiment_run::{ConfigResult, VariantRun, VARIANTS};
-use crate::experiment_stats::{mean, wilcoxon};
+use crate::experiment_run::{ConfigResult, Execution, VariantRun, VARIANTS};
+use crate::experiment_stats::{mean, quantile, wilcoxon};
+use std::collections::BTreeMap;
 use std::fmt::Write;
 use tma_global_motion_planner::Strategy;
 
@@ -224,8 +226,85 @@ fn table4(out: &mut String, results: &[ConfigResult], strategies: &[Strategy]) {
     let _ = writeln!(out);
 }
 
-/// The whole `tables.md`.
-pub fn tables(results: &[ConfigResult], strategies: &[Strategy], header: &str) -> String {
+fn pct(n: usize, of: usize) -> String {
+    format!("{n} ({:.1} %)", 100.0 * n as f64 / of.max(1) as f64)
+}
+
+fn mujoco_table(out: &mut String, results: &[ConfigResult], strategies: &[Strategy]) {
+    let _ = writeln!(out, "## Executed in MuJoCo\n");
+    let mut wall: Vec<f64> = results
+        .iter()
+        .flat_map(|c| c.mujoco_wall_s.clone())
+        .collect();
+    wall.sort_by(f64::total_cmp);
+    let _ = writeln!(out, "Every plan above also ran in MuJoCo, in process: the GMP's dispatch (one trajectory per arm from the same start on the bridge clock, gripper commands inside the dwells) into the sim bridge's library, followed by the GMP's monitor, and `CELL_STATE` judged as `tma run` judges it. Executed: simulated time from the plan's start until the last arm is idle after its trajectory (means over finished runs; planned makespan over the same runs). The sequential, hybrid, parallel and coordinated plans are all verified collision-free by the GMP, so every arm–arm contact counted here is a finding. {} plans simulated (a plan shared by several rows once), wall time per plan median {:.2} s, {:.1} s in all (summed over threads).\n", wall.len(), quantile(&wall, 0.5), wall.iter().sum::<f64>());
+    let _ = writeln!(out, "| algorithm | strategy | runs | finished | executed s (mean) | planned makespan s (mean) | executed / planned | runs with arm–arm contact | all pieces placed | not finished |");
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|");
+    let mut errors: BTreeMap<String, usize> = BTreeMap::new();
+    for (label, ..) in VARIANTS {
+        let rs = runs(results, label);
+        for &s in strategies {
+            let es: Vec<&Execution> = rs
+                .iter()
+                .flat_map(|r| r.executions.iter().filter(|e| e.strategy == s))
+                .filter(|e| e.mujoco.is_some())
+                .collect();
+            let ms: Vec<_> = es.iter().filter_map(|e| e.mujoco.as_ref()).collect();
+            let (exec, planned): (Vec<f64>, Vec<f64>) = es
+                .iter()
+                .filter_map(|e| e.mujoco.as_ref().map(|m| (m.executed_s, e.makespan_s)))
+                .filter(|(x, _)| x.is_finite())
+                .unzip();
+            let contact = ms.iter().filter(|m| m.arm_arm_contacts > 0).count();
+            let placed = ms
+                .iter()
+                .filter(|m| m.pieces_placed == m.pieces_total)
+                .count();
+            let failed: Vec<&String> = ms.iter().filter_map(|m| m.error.as_ref()).collect();
+            for e in &failed {
+                *errors
+                    .entry(format!("{label} + {}: {e}", s.name()))
+                    .or_default() += 1;
+            }
+            let (me, mp) = (mean(&exec), mean(&planned));
+            let _ = writeln!(
+                out,
+                "| {label} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                s.name(),
+                ms.len(),
+                exec.len(),
+                fmt(me),
+                fmt(mp),
+                if (me / mp).is_finite() {
+                    format!("{:.3}", me / mp)
+                } else {
+                    "–".into()
+                },
+                pct(contact, ms.len()),
+                pct(placed, ms.len()),
+                failed.len()
+            );
+        }
+    }
+    if !errors.is_empty() {
+        let _ = writeln!(
+            out,
+            "\nWhy runs did not finish (first 10 distinct reasons):\n"
+        );
+        for (e, n) in errors.iter().take(10) {
+            let _ = writeln!(out, "* {n}× {e}");
+        }
+    }
+    let _ = writeln!(out);
+}
+
+/// The whole `tables.md`; with `mujoco`, the table of the plans as MuJoCo executed them.
+pub fn tables(
+    results: &[ConfigResult],
+    strategies: &[Strategy],
+    mujoco: bool,
+    header: &str,
+) -> String {
     let mut out = format!("# Experiment results\n\n{header}\n\n");
     let (colliding, checked) = rbilp_collision_share(results);
     let failed = results.iter().filter(|c| c.error.is_some()).count();
@@ -238,5 +317,8 @@ pub fn tables(results: &[ConfigResult], strategies: &[Strategy], header: &str) -
     section42(&mut out, results);
     tables23(&mut out, results);
     table4(&mut out, results, strategies);
+    if mujoco {
+        mujoco_table(&mut out, results, strategies);
+    }
     out
 }

@@ -4,6 +4,7 @@
 pub mod cell_judge;
 pub mod experiment;
 pub mod experiment_figures;
+pub mod experiment_mujoco;
 pub mod experiment_run;
 pub mod experiment_stats;
 pub mod experiment_tables;

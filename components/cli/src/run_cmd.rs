@@ -10,10 +10,10 @@ use std::time::Duration;
 use tma_bus::runtime::now_utime;
 use tma_cell::scenario::{Scenario, DEFAULT_PIECES};
 use tma_cell::Cell;
+use tma_cli::cell_judge::targets;
 use tma_cli::launch::LaunchFile;
 use tma_cli::run_cmd_cell::{prepare, run as run_task, RunConfig};
 use tma_cli::run_cmd_task::{task_request, TaskChoice};
-use tma_cli::cell_judge::targets;
 use tma_cli::run_cmd_watch::Watch;
 
 /// Flags of `tma run`.
