@@ -47,7 +47,7 @@
                     <geom name="left_link7" type="capsule" fromto="0 0 0 0 0 0.045" size="0.06" rgba="0.9 0.45 0.1 1"/>
                     <body name="left_palm" pos="0 0 0.045" quat="1 0 0 0">
                       <inertial pos="0 0 0.06" mass="1.9" diaginertia="0.004 0.004 0.005"/>
-                      <geom name="left_palm" type="capsule" fromto="0 0 0.035 0 0 0.095" size="0.075" rgba="0.9 0.45 0.1 1"/>
+                      <geom name="left_palm" type="capsule" fromto="0 0 0.035 0 0 0.075" size="0.075" rgba="0.9 0.45 0.1 1"/>
                       <site name="left_tcp" pos="0 0 0.19" quat="1 0 0 0" size="0.005"/>
                       <body name="left_finger_a" pos="0.05 0 0.11" quat="1 0 0 0">
                         <joint name="left_finger_a_joint" type="slide" axis="-1 0 0" range="0 0.03" armature="0.01"/>
@@ -106,7 +106,7 @@
                     <geom name="right_link7" type="capsule" fromto="0 0 0 0 0 0.045" size="0.06" rgba="0.9 0.45 0.1 1"/>
                     <body name="right_palm" pos="0 0 0.045" quat="1 0 0 0">
                       <inertial pos="0 0 0.06" mass="1.9" diaginertia="0.004 0.004 0.005"/>
-                      <geom name="right_palm" type="capsule" fromto="0 0 0.035 0 0 0.095" size="0.075" rgba="0.9 0.45 0.1 1"/>
+                      <geom name="right_palm" type="capsule" fromto="0 0 0.035 0 0 0.075" size="0.075" rgba="0.9 0.45 0.1 1"/>
                       <site name="right_tcp" pos="0 0 0.19" quat="1 0 0 0" size="0.005"/>
                       <body name="right_finger_a" pos="0.05 0 0.11" quat="1 0 0 0">
                         <joint name="right_finger_a_joint" type="slide" axis="-1 0 0" range="0 0.03" armature="0.01"/>

@@ -22,9 +22,13 @@
   to joint. Capsules are URDF <capsule> elements: `length` is the cylinder part
   along the capsule's own z axis, centred on <origin>.
 
-  Gripper (3-finger, drawn open): palm capsule 0.15 m across from 0.035 to
-  0.095 m past the flange; finger A at +x, fingers B and C at -x, +-0.035 m in y,
-  each 0.08 m long ending 0.208 m past the flange (tips included).
+  Gripper (3-finger, drawn open): palm capsule 0.15 m across, its segment from
+  0.035 to 0.075 m past the flange, so its rounded end stops at 0.15 m, 1 cm
+  above the top of a 6 cm piece grasped at its centre (the TCP; the earlier
+  segment to 0.095 m reached 1 cm into that piece, and in MuJoCo the palm
+  pressed released pieces until they crept off their slots); finger A at +x,
+  fingers B and C at -x, +-0.035 m in y, each 0.08 m long ending 0.208 m past
+  the flange (tips included).
   Tool centre point (link `tcp`): 0.19 m past the flange on the flange axis,
   between the fingertips. TCP x axis points at finger A.
 
@@ -181,8 +185,8 @@
       <inertia ixx="0.004" ixy="0" ixz="0" iyy="0.004" iyz="0" izz="0.005"/>
     </inertial>
     <collision name="palm_capsule">
-      <origin xyz="0 0 0.065" rpy="0 0 0"/>
-      <geometry><capsule radius="0.075" length="0.06"/></geometry>
+      <origin xyz="0 0 0.055" rpy="0 0 0"/>
+      <geometry><capsule radius="0.075" length="0.04"/></geometry>
     </collision>
   </link>
   <joint name="finger_a_joint" type="prismatic">

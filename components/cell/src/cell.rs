@@ -183,6 +183,37 @@ pub(crate) mod tests {
         })
     }
 
+    /// Distance from `p` to the axis-aligned box of half-extents `h` at the origin.
+    fn point_box_distance(p: Vector3<f64>, h: Vector3<f64>) -> f64 {
+        p.abs().zip_map(&h, |a, b| (a - b).max(0.0)).norm()
+    }
+
+    #[test]
+    fn the_palm_clears_the_top_of_a_piece_grasped_at_its_centre() {
+        // In MuJoCo a palm reaching into the grasped piece pressed it into the
+        // table and pushed released pieces off their slots.
+        let c = cell();
+        let model = &c.arms[0].model;
+        let half = 0.5 * c.piece_size();
+        let centre = model.tool.p; // the piece's centre at the TCP, palm frame
+        for cap in model.capsules.iter().filter(|k| k.link == "palm") {
+            let clearance = (0..=200)
+                .map(|i| {
+                    let p = cap.a + (cap.b - cap.a) * (i as f64 / 200.0);
+                    point_box_distance(p - centre, half)
+                })
+                .fold(f64::INFINITY, f64::min)
+                - cap.radius;
+            assert!(
+                clearance >= 0.005,
+                "palm capsule {:?}–{:?} r {} is {clearance:.4} m from the piece's top",
+                cap.a,
+                cap.b,
+                cap.radius
+            );
+        }
+    }
+
     #[test]
     fn arms_are_found_by_name_and_face_each_other() {
         let c = cell();
