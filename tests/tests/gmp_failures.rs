@@ -47,6 +47,17 @@ fn execute(bus: &Recorder, id: i64) {
     );
 }
 
+/// Waits for task `id`'s `EXECUTING` progress with at least `executed_s`
+/// of the plan behind it.
+fn executing_past(bus: &Recorder, procs: &Processes, id: i64, executed_s: f64) {
+    bus.wait_for::<tma::TaskStatus>(channels::TASK_STATUS, Duration::from_secs(60), |s| {
+        s.request_id == id
+            && s.state == tma::TaskStatus::STATE_EXECUTING
+            && s.executed_s >= executed_s
+    })
+    .unwrap_or_else(|| panic!("task {id} not executing: {}", procs.stderr_of("gmp")));
+}
+
 /// After a failure: each arm got its plan's one trajectory and then one hold
 /// (start now, every point the same), and no gripper command followed a hold.
 fn only_holds_after_the_failure(bus: &Recorder) {
@@ -103,10 +114,7 @@ fn a_bridge_that_stops_answering_mid_run_fails_the_task_and_motion_stops() {
     // Real time, so that the run is well under way when the bridge pauses.
     cell(&mut procs, &bus, &["--speed", "1.0"], &[]);
     execute(&bus, 11);
-    bus.wait_for::<tma::TaskStatus>(channels::TASK_STATUS, Duration::from_secs(60), |s| {
-        s.request_id == 11 && s.state == tma::TaskStatus::STATE_EXECUTING && s.executed_s > 1.0
-    })
-    .unwrap_or_else(|| panic!("not executing: {}", procs.stderr_of("gmp")));
+    executing_past(&bus, &procs, 11, 1.0);
     procs.signal("sim", libc::SIGSTOP);
     let paused = Instant::now();
     let failed = outcome(&bus, &procs, 11, Duration::from_secs(15));
@@ -143,10 +151,7 @@ fn an_arm_off_its_plan_beyond_the_tolerance_stops_the_run() {
         &["--tracking-tolerance-rad", "0.0005"],
     );
     execute(&bus, 12);
-    bus.wait_for::<tma::TaskStatus>(channels::TASK_STATUS, Duration::from_secs(60), |s| {
-        s.request_id == 12 && s.state == tma::TaskStatus::STATE_EXECUTING
-    })
-    .unwrap_or_else(|| panic!("not executing: {}", procs.stderr_of("gmp")));
+    executing_past(&bus, &procs, 12, 0.0);
     let failed = outcome(&bus, &procs, 12, Duration::from_secs(30));
     assert_eq!(failed.state, tma::TaskStatus::STATE_FAILED);
     assert!(
