@@ -148,8 +148,10 @@ mod tests {
             let theirs = parry3d_f64::query::distance(&Pose::IDENTITY, &p1, &Pose::IDENTITY, &p2)
                 .map(|x| x.distance).unwrap_or(f64::NAN);
             // Our distance is realised by a point pair, so it can never exceed the
-            // true distance; parry's GJK stops within a few micrometres above it.
-            prop_assert!(ours <= theirs + 1e-9 && theirs - ours < 1e-5, "ours {} parry {}", ours, theirs);
+            // true distance; parry's GJK stops a few micrometres above it (10.4 µm
+            // on the saved regression case), so it bounds us to 0.1 mm; the exact
+            // nested search below holds us to 1e-9.
+            prop_assert!(ours <= theirs + 1e-9 && theirs - ours < 1e-4, "ours {} parry {}", ours, theirs);
             let exact = nested_golden(&c1, &c2).max(0.0);
             prop_assert!((ours - exact).abs() < 1e-9, "ours {} exact {}", ours, exact);
         }
