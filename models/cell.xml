@@ -18,31 +18,31 @@
       <inertial pos="-0.02 0 0.07" mass="5" diaginertia="0.05 0.06 0.03"/>
       <geom name="left_link0" type="capsule" fromto="-0.06 0 0.08 0 0 0.08" size="0.11" rgba="0.9 0.45 0.1 1"/>
       <body name="left_link1" pos="0 0 0.1575" quat="1 0 0 0">
-        <joint name="left_joint1" type="hinge" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604"/>
+        <joint name="left_joint1" type="hinge" axis="0 0 1" range="-2.9496064358704173 2.9496064358704173"/>
         <inertial pos="0 -0.03 0.12" mass="5.76" diaginertia="0.033 0.0333 0.0123"/>
         <geom name="left_link1" type="capsule" fromto="0 0 0 0 0 0.2" size="0.08" rgba="0.9 0.45 0.1 1"/>
         <body name="left_link2" pos="0 0 0.2025" quat="0 0 0.7071067811865475 0.7071067811865476">
-          <joint name="left_joint2" type="hinge" axis="0 0 1" range="-2.0943951023931953 2.0943951023931953"/>
+          <joint name="left_joint2" type="hinge" axis="0 0 1" range="-2.076941809873252 2.076941809873252"/>
           <inertial pos="0.0003 0.059 0.042" mass="6.35" diaginertia="0.0305 0.0304 0.011"/>
           <geom name="left_link2" type="capsule" fromto="0 0 0 0 0.2 0" size="0.08" rgba="0.9 0.45 0.1 1"/>
           <body name="left_link3" pos="0 0.2045 0" quat="0 0 0.7071067811865475 0.7071067811865476">
-            <joint name="left_joint3" type="hinge" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604"/>
+            <joint name="left_joint3" type="hinge" axis="0 0 1" range="-2.9496064358704173 2.9496064358704173"/>
             <inertial pos="0 0.03 0.13" mass="3.5" diaginertia="0.025 0.0238 0.0076"/>
             <geom name="left_link3" type="capsule" fromto="0 0 0 0 0 0.18" size="0.075" rgba="0.9 0.45 0.1 1"/>
             <body name="left_link4" pos="0 0 0.2155" quat="0.7071067811865476 0.7071067811865475 0 0">
-              <joint name="left_joint4" type="hinge" axis="0 0 1" range="-2.0943951023931953 2.0943951023931953"/>
+              <joint name="left_joint4" type="hinge" axis="0 0 1" range="-2.076941809873252 2.076941809873252"/>
               <inertial pos="0 0.067 0.034" mass="3.5" diaginertia="0.017 0.0164 0.006"/>
               <geom name="left_link4" type="capsule" fromto="0 0 0 0 0.18 0" size="0.075" rgba="0.9 0.45 0.1 1"/>
               <body name="left_link5" pos="0 0.1845 0" quat="0 0 0.7071067811865476 0.7071067811865475">
-                <joint name="left_joint5" type="hinge" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604"/>
+                <joint name="left_joint5" type="hinge" axis="0 0 1" range="-2.9496064358704173 2.9496064358704173"/>
                 <inertial pos="0.0001 0.021 0.076" mass="3.5" diaginertia="0.01 0.0087 0.00449"/>
                 <geom name="left_link5" type="capsule" fromto="0 0 0.009999999999999995 0 0 0.16999999999999998" size="0.07" rgba="0.9 0.45 0.1 1"/>
                 <body name="left_link6" pos="0 0 0.2155" quat="0.7071067811865476 0.7071067811865475 0 0">
-                  <joint name="left_joint6" type="hinge" axis="0 0 1" range="-2.0943951023931953 2.0943951023931953"/>
+                  <joint name="left_joint6" type="hinge" axis="0 0 1" range="-2.076941809873252 2.076941809873252"/>
                   <inertial pos="0 0.0006 0.0004" mass="1.8" diaginertia="0.0049 0.0047 0.0036"/>
                   <geom name="left_link6" type="capsule" fromto="0 -0.009999999999999998 0 0 0.05 0" size="0.07" rgba="0.9 0.45 0.1 1"/>
                   <body name="left_link7" pos="0 0.081 0" quat="0 0 0.7071067811865476 0.7071067811865475">
-                    <joint name="left_joint7" type="hinge" axis="0 0 1" range="-3.0543261909900767 3.0543261909900767"/>
+                    <joint name="left_joint7" type="hinge" axis="0 0 1" range="-3.0368728984701336 3.0368728984701336"/>
                     <inertial pos="0 0 0.02" mass="1.2" diaginertia="0.001 0.001 0.001"/>
                     <geom name="left_link7" type="capsule" fromto="0 0 0 0 0 0.045" size="0.06" rgba="0.9 0.45 0.1 1"/>
                     <body name="left_palm" pos="0 0 0.045" quat="1 0 0 0">
@@ -77,31 +77,31 @@
       <inertial pos="-0.02 0 0.07" mass="5" diaginertia="0.05 0.06 0.03"/>
       <geom name="right_link0" type="capsule" fromto="-0.06 0 0.08 0 0 0.08" size="0.11" rgba="0.9 0.45 0.1 1"/>
       <body name="right_link1" pos="0 0 0.1575" quat="1 0 0 0">
-        <joint name="right_joint1" type="hinge" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604"/>
+        <joint name="right_joint1" type="hinge" axis="0 0 1" range="-2.9496064358704173 2.9496064358704173"/>
         <inertial pos="0 -0.03 0.12" mass="5.76" diaginertia="0.033 0.0333 0.0123"/>
         <geom name="right_link1" type="capsule" fromto="0 0 0 0 0 0.2" size="0.08" rgba="0.9 0.45 0.1 1"/>
         <body name="right_link2" pos="0 0 0.2025" quat="0 0 0.7071067811865475 0.7071067811865476">
-          <joint name="right_joint2" type="hinge" axis="0 0 1" range="-2.0943951023931953 2.0943951023931953"/>
+          <joint name="right_joint2" type="hinge" axis="0 0 1" range="-2.076941809873252 2.076941809873252"/>
           <inertial pos="0.0003 0.059 0.042" mass="6.35" diaginertia="0.0305 0.0304 0.011"/>
           <geom name="right_link2" type="capsule" fromto="0 0 0 0 0.2 0" size="0.08" rgba="0.9 0.45 0.1 1"/>
           <body name="right_link3" pos="0 0.2045 0" quat="0 0 0.7071067811865475 0.7071067811865476">
-            <joint name="right_joint3" type="hinge" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604"/>
+            <joint name="right_joint3" type="hinge" axis="0 0 1" range="-2.9496064358704173 2.9496064358704173"/>
             <inertial pos="0 0.03 0.13" mass="3.5" diaginertia="0.025 0.0238 0.0076"/>
             <geom name="right_link3" type="capsule" fromto="0 0 0 0 0 0.18" size="0.075" rgba="0.9 0.45 0.1 1"/>
             <body name="right_link4" pos="0 0 0.2155" quat="0.7071067811865476 0.7071067811865475 0 0">
-              <joint name="right_joint4" type="hinge" axis="0 0 1" range="-2.0943951023931953 2.0943951023931953"/>
+              <joint name="right_joint4" type="hinge" axis="0 0 1" range="-2.076941809873252 2.076941809873252"/>
               <inertial pos="0 0.067 0.034" mass="3.5" diaginertia="0.017 0.0164 0.006"/>
               <geom name="right_link4" type="capsule" fromto="0 0 0 0 0.18 0" size="0.075" rgba="0.9 0.45 0.1 1"/>
               <body name="right_link5" pos="0 0.1845 0" quat="0 0 0.7071067811865476 0.7071067811865475">
-                <joint name="right_joint5" type="hinge" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604"/>
+                <joint name="right_joint5" type="hinge" axis="0 0 1" range="-2.9496064358704173 2.9496064358704173"/>
                 <inertial pos="0.0001 0.021 0.076" mass="3.5" diaginertia="0.01 0.0087 0.00449"/>
                 <geom name="right_link5" type="capsule" fromto="0 0 0.009999999999999995 0 0 0.16999999999999998" size="0.07" rgba="0.9 0.45 0.1 1"/>
                 <body name="right_link6" pos="0 0 0.2155" quat="0.7071067811865476 0.7071067811865475 0 0">
-                  <joint name="right_joint6" type="hinge" axis="0 0 1" range="-2.0943951023931953 2.0943951023931953"/>
+                  <joint name="right_joint6" type="hinge" axis="0 0 1" range="-2.076941809873252 2.076941809873252"/>
                   <inertial pos="0 0.0006 0.0004" mass="1.8" diaginertia="0.0049 0.0047 0.0036"/>
                   <geom name="right_link6" type="capsule" fromto="0 -0.009999999999999998 0 0 0.05 0" size="0.07" rgba="0.9 0.45 0.1 1"/>
                   <body name="right_link7" pos="0 0.081 0" quat="0 0 0.7071067811865476 0.7071067811865475">
-                    <joint name="right_joint7" type="hinge" axis="0 0 1" range="-3.0543261909900767 3.0543261909900767"/>
+                    <joint name="right_joint7" type="hinge" axis="0 0 1" range="-3.0368728984701336 3.0368728984701336"/>
                     <inertial pos="0 0 0.02" mass="1.2" diaginertia="0.001 0.001 0.001"/>
                     <geom name="right_link7" type="capsule" fromto="0 0 0 0 0 0.045" size="0.06" rgba="0.9 0.45 0.1 1"/>
                     <body name="right_palm" pos="0 0 0.045" quat="1 0 0 0">
@@ -164,23 +164,23 @@
     <exclude body1="right_finger_b" body2="right_finger_c"/>
   </contact>
   <actuator>
-    <general name="left_joint1" joint="left_joint1" ctrlrange="-2.9670597283903604 2.9670597283903604" forcerange="-320 320" gainprm="2000" biastype="affine" biasprm="0 -2000 -100"/>
-    <general name="left_joint2" joint="left_joint2" ctrlrange="-2.0943951023931953 2.0943951023931953" forcerange="-320 320" gainprm="2000" biastype="affine" biasprm="0 -2000 -100"/>
-    <general name="left_joint3" joint="left_joint3" ctrlrange="-2.9670597283903604 2.9670597283903604" forcerange="-176 176" gainprm="1000" biastype="affine" biasprm="0 -1000 -50"/>
-    <general name="left_joint4" joint="left_joint4" ctrlrange="-2.0943951023931953 2.0943951023931953" forcerange="-176 176" gainprm="1000" biastype="affine" biasprm="0 -1000 -50"/>
-    <general name="left_joint5" joint="left_joint5" ctrlrange="-2.9670597283903604 2.9670597283903604" forcerange="-110 110" gainprm="500" biastype="affine" biasprm="0 -500 -25"/>
-    <general name="left_joint6" joint="left_joint6" ctrlrange="-2.0943951023931953 2.0943951023931953" forcerange="-40 40" gainprm="200" biastype="affine" biasprm="0 -200 -10"/>
-    <general name="left_joint7" joint="left_joint7" ctrlrange="-3.0543261909900767 3.0543261909900767" forcerange="-40 40" gainprm="100" biastype="affine" biasprm="0 -100 -5"/>
+    <general name="left_joint1" joint="left_joint1" ctrlrange="-2.9496064358704173 2.9496064358704173" forcerange="-320 320" gainprm="2000" biastype="affine" biasprm="0 -2000 -100"/>
+    <general name="left_joint2" joint="left_joint2" ctrlrange="-2.076941809873252 2.076941809873252" forcerange="-320 320" gainprm="2000" biastype="affine" biasprm="0 -2000 -100"/>
+    <general name="left_joint3" joint="left_joint3" ctrlrange="-2.9496064358704173 2.9496064358704173" forcerange="-176 176" gainprm="1000" biastype="affine" biasprm="0 -1000 -50"/>
+    <general name="left_joint4" joint="left_joint4" ctrlrange="-2.076941809873252 2.076941809873252" forcerange="-176 176" gainprm="1000" biastype="affine" biasprm="0 -1000 -50"/>
+    <general name="left_joint5" joint="left_joint5" ctrlrange="-2.9496064358704173 2.9496064358704173" forcerange="-110 110" gainprm="500" biastype="affine" biasprm="0 -500 -25"/>
+    <general name="left_joint6" joint="left_joint6" ctrlrange="-2.076941809873252 2.076941809873252" forcerange="-40 40" gainprm="200" biastype="affine" biasprm="0 -200 -10"/>
+    <general name="left_joint7" joint="left_joint7" ctrlrange="-3.0368728984701336 3.0368728984701336" forcerange="-40 40" gainprm="100" biastype="affine" biasprm="0 -100 -5"/>
     <general name="left_finger_a" joint="left_finger_a_joint" ctrlrange="0 0.03" forcerange="-60 60" gainprm="500" biastype="affine" biasprm="0 -500 -20"/>
     <general name="left_finger_b" joint="left_finger_b_joint" ctrlrange="0 0.03" forcerange="-60 60" gainprm="500" biastype="affine" biasprm="0 -500 -20"/>
     <general name="left_finger_c" joint="left_finger_c_joint" ctrlrange="0 0.03" forcerange="-60 60" gainprm="500" biastype="affine" biasprm="0 -500 -20"/>
-    <general name="right_joint1" joint="right_joint1" ctrlrange="-2.9670597283903604 2.9670597283903604" forcerange="-320 320" gainprm="2000" biastype="affine" biasprm="0 -2000 -100"/>
-    <general name="right_joint2" joint="right_joint2" ctrlrange="-2.0943951023931953 2.0943951023931953" forcerange="-320 320" gainprm="2000" biastype="affine" biasprm="0 -2000 -100"/>
-    <general name="right_joint3" joint="right_joint3" ctrlrange="-2.9670597283903604 2.9670597283903604" forcerange="-176 176" gainprm="1000" biastype="affine" biasprm="0 -1000 -50"/>
-    <general name="right_joint4" joint="right_joint4" ctrlrange="-2.0943951023931953 2.0943951023931953" forcerange="-176 176" gainprm="1000" biastype="affine" biasprm="0 -1000 -50"/>
-    <general name="right_joint5" joint="right_joint5" ctrlrange="-2.9670597283903604 2.9670597283903604" forcerange="-110 110" gainprm="500" biastype="affine" biasprm="0 -500 -25"/>
-    <general name="right_joint6" joint="right_joint6" ctrlrange="-2.0943951023931953 2.0943951023931953" forcerange="-40 40" gainprm="200" biastype="affine" biasprm="0 -200 -10"/>
-    <general name="right_joint7" joint="right_joint7" ctrlrange="-3.0543261909900767 3.0543261909900767" forcerange="-40 40" gainprm="100" biastype="affine" biasprm="0 -100 -5"/>
+    <general name="right_joint1" joint="right_joint1" ctrlrange="-2.9496064358704173 2.9496064358704173" forcerange="-320 320" gainprm="2000" biastype="affine" biasprm="0 -2000 -100"/>
+    <general name="right_joint2" joint="right_joint2" ctrlrange="-2.076941809873252 2.076941809873252" forcerange="-320 320" gainprm="2000" biastype="affine" biasprm="0 -2000 -100"/>
+    <general name="right_joint3" joint="right_joint3" ctrlrange="-2.9496064358704173 2.9496064358704173" forcerange="-176 176" gainprm="1000" biastype="affine" biasprm="0 -1000 -50"/>
+    <general name="right_joint4" joint="right_joint4" ctrlrange="-2.076941809873252 2.076941809873252" forcerange="-176 176" gainprm="1000" biastype="affine" biasprm="0 -1000 -50"/>
+    <general name="right_joint5" joint="right_joint5" ctrlrange="-2.9496064358704173 2.9496064358704173" forcerange="-110 110" gainprm="500" biastype="affine" biasprm="0 -500 -25"/>
+    <general name="right_joint6" joint="right_joint6" ctrlrange="-2.076941809873252 2.076941809873252" forcerange="-40 40" gainprm="200" biastype="affine" biasprm="0 -200 -10"/>
+    <general name="right_joint7" joint="right_joint7" ctrlrange="-3.0368728984701336 3.0368728984701336" forcerange="-40 40" gainprm="100" biastype="affine" biasprm="0 -100 -5"/>
     <general name="right_finger_a" joint="right_finger_a_joint" ctrlrange="0 0.03" forcerange="-60 60" gainprm="500" biastype="affine" biasprm="0 -500 -20"/>
     <general name="right_finger_b" joint="right_finger_b_joint" ctrlrange="0 0.03" forcerange="-60 60" gainprm="500" biastype="affine" biasprm="0 -500 -20"/>
     <general name="right_finger_c" joint="right_finger_c_joint" ctrlrange="0 0.03" forcerange="-60 60" gainprm="500" biastype="affine" biasprm="0 -500 -20"/>

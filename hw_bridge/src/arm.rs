@@ -8,7 +8,9 @@
 //! * `EXECUTING`: following a trajectory at the driver's clock; before its
 //!   start time it holds the first point. A start time already past (by
 //!   less than `max_age_s`) starts the trajectory on the next cycle, late but
-//!   whole, instead of jumping into its middle.
+//!   whole, instead of jumping into its middle. Start times are on the
+//!   driver's clock (`IIWA_STATUS.utime`, the KUKA controller's), the clock
+//!   `ARM_STATUS.bridge_time_s` reports; the host's clock plays no part.
 //! * `HOLDING`: a hold (e-stop, lost heartbeat, stale status) ended the
 //!   trajectory; the setpoint brakes to rest within the acceleration limits
 //!   ([`ArmController::hold`]) or stays where it was ([`ArmController::freeze`],
@@ -20,41 +22,31 @@
 
 use crate::error::{Error, Result};
 use crate::limiter::StepLimiter;
-use crate::limits::{JointLimits, DOF};
+use crate::limits::DOF;
 use crate::trajectory::Trajectory;
 use tma_lcmtypes::tma::{ArmStatus, JointTrajectory};
+use tma_wire::Admission;
 
 /// What one arm accepts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmConfig {
     /// The arm's name in messages (`left`, `right`).
     pub name: String,
-    /// Its joint limits.
-    pub limits: JointLimits,
-    /// How far a trajectory's first point may be from the measured position, rad.
-    pub start_tolerance_rad: f64,
-    /// How long ago a trajectory's `start_utime` may be, s.
-    pub max_age_s: f64,
-    /// How far ahead a trajectory's `start_utime` may be, s.
-    pub max_ahead_s: f64,
-    /// The longest trajectory accepted, s.
-    pub max_duration_s: f64,
+    /// The admission check both bridges share (limits, start tolerance, age,
+    /// ahead and duration limits).
+    pub admission: Admission,
     /// The largest setpoint change per command, as time at the velocity limit, s
     /// (the driver's 5 ms period plus slack for a late cycle).
     pub step_s: f64,
 }
 
 impl ArmConfig {
-    /// Defaults for the iiwa 14 under drake-iiwa-driver: 0.02 rad start
-    /// tolerance, 0.5 s maximum age, 10 s ahead, 600 s long, 7.5 ms step.
+    /// The iiwa 14 under drake-iiwa-driver: the shared admission defaults
+    /// ([`tma_wire::AdmissionConfig::default`]) and a 7.5 ms step.
     pub fn iiwa14(name: &str) -> ArmConfig {
         ArmConfig {
             name: name.to_string(),
-            limits: JointLimits::iiwa14(),
-            start_tolerance_rad: 0.02,
-            max_age_s: 0.5,
-            max_ahead_s: 10.0,
-            max_duration_s: 600.0,
+            admission: Admission::iiwa14(),
             step_s: 0.0075,
         }
     }
@@ -62,7 +54,7 @@ impl ArmConfig {
 
 struct Active {
     traj: Trajectory,
-    /// Driver time (µs) of the trajectory's t = 0; `None`: the next cycle's.
+    /// Driver time (µs) of the trajectory's t = 0; `None` until the next cycle.
     start: Option<i64>,
 }
 
@@ -89,7 +81,7 @@ pub struct ArmController {
 impl ArmController {
     /// An arm that knows nothing yet; it commands nothing until [`ArmController::init`].
     pub fn new(cfg: ArmConfig) -> ArmController {
-        let limiter = StepLimiter::new(&cfg.limits, cfg.step_s);
+        let limiter = StepLimiter::new(cfg.admission.limits(), cfg.step_s);
         let mut message = String::with_capacity(512);
         message.push_str("waiting for IIWA_STATUS");
         ArmController {
@@ -128,16 +120,16 @@ impl ArmController {
         }
     }
 
-    /// Admits `msg` or says why not. `now_utime` is the wall clock (µs since
-    /// the epoch, the clock of `start_utime`); `blocked` is the bridge's
-    /// current hold reason, if any.
+    /// Admits `msg` or says why not. `bridge_now_us` is the driver's clock
+    /// now (µs: the last `IIWA_STATUS.utime` advanced by the time since, the
+    /// clock of `start_utime`); `blocked` is the bridge's current hold reason, if any.
     pub fn accept(
         &mut self,
         msg: &JointTrajectory,
-        now_utime: i64,
+        bridge_now_us: i64,
         blocked: Option<&str>,
     ) -> Result<()> {
-        let res = self.admit(msg, now_utime, blocked);
+        let res = self.admit(msg, bridge_now_us, blocked);
         match &res {
             Ok(()) => {}
             Err(e) => {
@@ -157,7 +149,7 @@ impl ArmController {
     fn admit(
         &mut self,
         msg: &JointTrajectory,
-        now_utime: i64,
+        bridge_now_us: i64,
         blocked: Option<&str>,
     ) -> Result<()> {
         if let Some(reason) = blocked {
@@ -165,51 +157,22 @@ impl ArmController {
                 reason: reason.to_string(),
             });
         }
-        let Some(driver_now) = self.last_utime.filter(|_| self.initialized) else {
+        if !self.initialized || self.last_utime.is_none() {
             return Err(Error::NoStatus);
-        };
-        let traj = Trajectory::from_msg(
-            msg,
-            &self.cfg.name,
-            &self.cfg.limits,
-            self.cfg.max_duration_s,
-        )?;
-        let start = if msg.start_utime == 0 {
-            None
-        } else {
-            let ahead_s = (msg.start_utime - now_utime) as f64 * 1e-6;
-            if -ahead_s > self.cfg.max_age_s {
-                return Err(Error::Stale {
-                    age_s: -ahead_s,
-                    max_age_s: self.cfg.max_age_s,
-                });
-            }
-            if ahead_s > self.cfg.max_ahead_s {
-                return Err(Error::TooFarAhead {
-                    ahead_s,
-                    max_s: self.cfg.max_ahead_s,
-                });
-            }
-            // A start already past (but not stale) begins now rather than
-            // mid-way: catching up would move faster than the trajectory.
-            (ahead_s > 0.0).then(|| driver_now + (msg.start_utime - now_utime))
-        };
-        for j in 0..DOF {
-            let (s, m) = (traj.start()[j], self.measured[j]);
-            if (s - m).abs() > self.cfg.start_tolerance_rad {
-                return Err(Error::StartsAway {
-                    joint: j,
-                    start: s,
-                    measured: m,
-                    tolerance: self.cfg.start_tolerance_rad,
-                });
-            }
         }
+        let admitted =
+            self.cfg
+                .admission
+                .admit(msg, &self.cfg.name, &self.measured, bridge_now_us)?;
+        let traj = Trajectory::from(admitted);
         self.trajectory_id = traj.id;
         self.progress = 0.0;
         self.state = ArmStatus::STATE_EXECUTING;
         self.braking = false;
-        self.active = Some(Active { traj, start });
+        self.active = Some(Active {
+            start: traj.start_us,
+            traj,
+        });
         self.set_message("executing");
         Ok(())
     }
@@ -244,7 +207,7 @@ impl ArmController {
             finished = t >= d;
         } else if self.braking {
             let mut moving = false;
-            let accel = &self.cfg.limits.acceleration;
+            let accel = &self.cfg.admission.limits().acceleration;
             for (j, t) in target.iter_mut().enumerate() {
                 let v = self.velocity[j];
                 let v = (v.abs() - accel[j] * dt).max(0.0).copysign(v);

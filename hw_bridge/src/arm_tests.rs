@@ -1,4 +1,5 @@
 use super::*;
+use tma_wire::Refusal;
 
 const HOME: [f64; DOF] = [0.3, 0.5, -0.2, -1.2, 0.1, 0.8, 0.0];
 const T0: i64 = 1_000_000_000;
@@ -43,13 +44,11 @@ fn a_trajectory_is_followed_at_the_driver_clock_and_finishes() {
     let mut a = arm();
     a.accept(&traj(5, HOME, 0.4, 1.0, 0), 0, None).unwrap();
     assert_eq!(a.state(), ArmStatus::STATE_EXECUTING);
-    let t = Trajectory::from_msg(
-        &traj(5, HOME, 0.4, 1.0, 0),
-        "left",
-        &JointLimits::iiwa14(),
-        600.0,
-    )
-    .unwrap();
+    let t = Trajectory::from(
+        tma_wire::Admission::iiwa14()
+            .admit(&traj(5, HOME, 0.4, 1.0, 0), "left", &HOME, 0)
+            .unwrap(),
+    );
     let (mut q, mut qd) = ([0.0; DOF], [0.0; DOF]);
     // The first cycle after acceptance is t = 0.
     for k in 1..=220 {
@@ -72,11 +71,10 @@ fn a_trajectory_is_followed_at_the_driver_clock_and_finishes() {
 }
 
 #[test]
-fn a_start_time_in_the_wall_clock_maps_to_the_driver_clock() {
+fn a_start_time_is_on_the_driver_clock() {
     let mut a = arm();
-    let wall_now = 1_700_000_000_000_000;
-    // Starts 0.1 s from now: 20 cycles of holding the first point, then motion.
-    a.accept(&traj(2, HOME, 0.2, 1.0, wall_now + 100_000), wall_now, None)
+    // Starts 0.1 s from the driver's now: 20 cycles of holding the first point, then motion.
+    a.accept(&traj(2, HOME, 0.2, 1.0, T0 + 100_000), T0, None)
         .unwrap();
     for k in 1..=20 {
         assert_eq!(*a.step(&HOME, T0 + k * 5000), HOME, "cycle {k}");
@@ -88,8 +86,7 @@ fn a_start_time_in_the_wall_clock_maps_to_the_driver_clock() {
 #[test]
 fn a_start_time_just_past_starts_now_instead_of_mid_way() {
     let mut a = arm();
-    let wall_now = 1_700_000_000_000_000;
-    a.accept(&traj(2, HOME, 0.2, 1.0, wall_now - 300_000), wall_now, None)
+    a.accept(&traj(2, HOME, 0.2, 1.0, T0 - 300_000), T0, None)
         .unwrap();
     assert_eq!(*a.step(&HOME, T0 + 5000), HOME, "t = 0 on the first cycle");
     let second = a.step(&HOME, T0 + 10_000)[0] - HOME[0];
@@ -102,23 +99,29 @@ fn refusals_say_why() {
     let mut away = HOME;
     away[2] += 0.1;
     let e = a.accept(&traj(3, away, 0.1, 1.0, 0), 0, None).unwrap_err();
-    assert!(matches!(e, Error::StartsAway { joint: 2, .. }), "{e}");
+    assert!(
+        matches!(e, Error::Refused(Refusal::StartsAway { joint: 2, .. })),
+        "{e}"
+    );
     assert_eq!(a.state(), ArmStatus::STATE_REFUSED);
     assert!(
         a.message().contains("refused trajectory 3") && a.message().contains("starts away"),
         "{}",
         a.message()
     );
-    let now = 1_700_000_000_000_000;
+    let now = T0;
     let e = a
         .accept(&traj(4, HOME, 0.1, 1.0, now - 2_000_000), now, None)
         .unwrap_err();
-    assert!(matches!(e, Error::Stale { .. }), "{e}");
+    assert!(matches!(e, Error::Refused(Refusal::Stale { .. })), "{e}");
     assert!(a.message().contains("stale"));
     let e = a
         .accept(&traj(6, HOME, 0.1, 1.0, now + 60_000_000), now, None)
         .unwrap_err();
-    assert!(matches!(e, Error::TooFarAhead { .. }), "{e}");
+    assert!(
+        matches!(e, Error::Refused(Refusal::TooFarAhead { .. })),
+        "{e}"
+    );
     let e = a
         .accept(&traj(7, HOME, 0.1, 1.0, 0), now, Some("e-stop engaged"))
         .unwrap_err();
@@ -130,7 +133,7 @@ fn refusals_say_why() {
     assert!(
         matches!(
             e,
-            Error::VelocityLimit { .. } | Error::AccelerationLimit { .. }
+            Error::Refused(Refusal::VelocityLimit { .. } | Refusal::AccelerationLimit { .. })
         ),
         "{e}"
     );
@@ -150,7 +153,7 @@ fn a_hold_brakes_to_rest_within_the_limits() {
     a.hold("e-stop engaged by test: because");
     assert_eq!(a.state(), ArmStatus::STATE_HOLDING);
     assert!(a.braking());
-    let lim = JointLimits::iiwa14();
+    let lim = *tma_wire::Admission::iiwa14().limits();
     let mut last = *a.setpoint();
     let mut last_v = [0.0f64; DOF];
     let mut cycles = 0;

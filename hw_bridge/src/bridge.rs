@@ -15,6 +15,16 @@
 //!   yet", -1 for its first 200 samples) is tracked but never answered, and
 //!   the start-up window counts from the first synchronised one.
 //!
+//! The bridge clock is the driver's: `IIWA_STATUS.utime`, which
+//! drake-iiwa-driver takes from the FRI controller (the KUKA cabinet's
+//! clock, not the host's), advanced between statuses by the host time since
+//! the last one ([`Bridge::bridge_now_us`]). `ARM_STATUS.bridge_time_s`
+//! reports it and a trajectory's `start_utime` is read on it; the host's
+//! clock only measures silences (stale status, lost heartbeat).
+//!
+//! Readiness ([`Bridge::not_ready`]): no status yet, the start-up window,
+//! or a hold; during start-up `ARM_STATUS` says `HOLDING` with the reason.
+//!
 //! Holds ([`Bridge::update_holds`], most important first): `TMA_ESTOP`
 //! engaged; `IIWA_STATUS` stale (nothing for `stale_after_s`, default three
 //! 5 ms cycles, by the bridge's clock, or a gap that long in the driver's
@@ -30,9 +40,9 @@ use crate::arm::{ArmConfig, ArmController};
 use crate::error::Result;
 use crate::iiwa_frame::{command_len, encode_command, StatusFrame};
 use crate::limits::DOF;
-use crate::watch::PeerWatch;
 use tma_lcmtypes::tma::{ArmStatus, Estop, Heartbeat, JointTrajectory};
 use tma_lcmtypes::{EncodeError, Message};
+use tma_wire::PeerWatch;
 
 /// Timing and safety settings of the bridge.
 #[derive(Clone, Debug, PartialEq)]
@@ -75,6 +85,7 @@ pub enum HoldCause {
 }
 
 const STARTUP: &str = "driver start-up: no command in the first 0.25 s after the first IIWA_STATUS";
+const NO_STATUS: &str = "no IIWA_STATUS yet";
 
 /// The arms' translator (see the module docs).
 pub struct Bridge {
@@ -179,6 +190,28 @@ impl Bridge {
         }
     }
 
+    /// The bridge clock at host time `now_utime` (µs): the last driver
+    /// `utime` plus the host time since it arrived (never before it); `None`
+    /// before the first synchronised status.
+    pub fn bridge_now_us(&self, now_utime: i64) -> Option<i64> {
+        let (driver, wall) = (self.last_driver_utime?, self.last_status_wall?);
+        Some(driver + (now_utime - wall).max(0))
+    }
+
+    /// Why the bridge takes no trajectory now (no status yet, start-up, a
+    /// hold); `None` when it is ready.
+    pub fn not_ready(&self) -> Option<&str> {
+        if self.cause.is_some() {
+            Some(&self.reason)
+        } else if self.last_driver_utime.is_none() || !self.arms.iter().all(|a| a.initialized()) {
+            Some(NO_STATUS)
+        } else if !self.commanding {
+            Some(STARTUP)
+        } else {
+            None
+        }
+    }
+
     /// One `IIWA_STATUS` (its bytes) received at wall time `now_utime` (µs):
     /// the `IIWA_COMMAND` bytes to publish, or `None` during start-up. A
     /// status that does not decode is counted and changes nothing.
@@ -227,7 +260,8 @@ impl Bridge {
         Ok(Some(&self.command))
     }
 
-    /// A trajectory for arm `k` received at wall time `now_utime`.
+    /// A trajectory for arm `k` received at host time `now_utime` (µs); its
+    /// `start_utime` is judged on the bridge clock ([`Bridge::bridge_now_us`]).
     pub fn on_trajectory(&mut self, k: usize, msg: &JointTrajectory, now_utime: i64) -> Result<()> {
         let blocked = if self.cause.is_some() {
             Some(self.reason.as_str())
@@ -236,7 +270,8 @@ impl Bridge {
         } else {
             None
         };
-        self.arms[k].accept(msg, now_utime, blocked)
+        let now = self.bridge_now_us(now_utime).unwrap_or(0);
+        self.arms[k].accept(msg, now, blocked)
     }
 
     /// A `TMA_HEARTBEAT` received at `now_utime`.
@@ -328,10 +363,11 @@ impl Bridge {
         k: usize,
         now_utime: i64,
     ) -> std::result::Result<&[u8], EncodeError> {
+        let bridge_now = self.bridge_now_us(now_utime).unwrap_or(0);
         let arm = &self.arms[k];
         let s = &mut self.status[k];
         s.utime = now_utime;
-        s.bridge_time_s = self.last_driver_utime.unwrap_or(0) as f64 * 1e-6;
+        s.bridge_time_s = bridge_now as f64 * 1e-6;
         s.position.clear();
         s.velocity.clear();
         s.commanded.clear();
@@ -347,12 +383,20 @@ impl Bridge {
         } else {
             s.state = ArmStatus::STATE_HOLDING;
         }
+        // Start-up: the arm's position is known but nothing is commanded yet.
+        let starting = arm.initialized() && !self.commanding && self.cause.is_none();
+        let message = if starting {
+            s.state = ArmStatus::STATE_HOLDING;
+            STARTUP
+        } else {
+            arm.message()
+        };
         s.num_joints = s.position.len() as i32;
         s.trajectory_id = arm.trajectory_id();
         s.progress = arm.progress();
-        if s.message != arm.message() {
+        if s.message != message {
             s.message.clear();
-            s.message.push_str(arm.message());
+            s.message.push_str(message);
         }
         self.status_buf.clear();
         s.encode_into(&mut self.status_buf)?;

@@ -279,3 +279,57 @@ fn undecodable_status_is_counted_and_changes_nothing() {
     assert_eq!(b.bad_status(), 2);
     assert_eq!(*b.arm(0).setpoint(), before);
 }
+
+#[test]
+fn start_times_are_read_on_the_controllers_clock_not_the_hosts() {
+    // The driver's clock is the KUKA cabinet's: here 5 s since it booted,
+    // while the host is at 2023's epoch time.
+    let (mut b, u, w) = started();
+    let s = ArmStatus::decode(b.arm_status(0, w + 2000).unwrap()).unwrap();
+    let now_us = (s.bridge_time_s * 1e6).round() as i64;
+    // The last status came at (u - 5 ms, w - 5 ms): 7 ms of host time since.
+    assert_eq!(
+        now_us,
+        u + 2000,
+        "driver time advanced by the host time since"
+    );
+    assert_eq!(b.bridge_now_us(w + 2000), Some(now_us));
+    // What the GMP sends: bridge time + a 0.5 s lead.
+    let q = measured();
+    let mut t = traj(1, "left", &q[..7]);
+    t.start_utime = now_us + 500_000;
+    b.on_trajectory(0, &t, w + 2000).unwrap();
+    // A host epoch time is not a time on this clock.
+    let mut t = traj(2, "right", &q[7..]);
+    t.start_utime = w + 500_000;
+    let e = b.on_trajectory(1, &t, w + 2000).unwrap_err();
+    assert!(e.to_string().contains("ahead of the bridge clock"), "{e}");
+}
+
+#[test]
+fn readiness_says_why_until_the_start_up_window_is_over() {
+    let mut b = Bridge::new(BridgeConfig::two_iiwa());
+    assert_eq!(b.not_ready(), Some("no IIWA_STATUS yet"));
+    let s = ArmStatus::decode(b.arm_status(0, WALL).unwrap()).unwrap();
+    assert_eq!((s.num_joints, s.state), (0, ArmStatus::STATE_HOLDING));
+    let q = measured();
+    b.on_status(&status(5_000_000, &q), WALL).unwrap();
+    assert!(b.not_ready().unwrap().contains("start-up"));
+    let s = ArmStatus::decode(b.arm_status(0, WALL).unwrap()).unwrap();
+    assert_eq!((s.num_joints, s.state), (7, ArmStatus::STATE_HOLDING));
+    assert!(s.message.contains("start-up"), "{}", s.message);
+    let (mut b, _, w) = started();
+    assert_eq!(b.not_ready(), None);
+    let s = ArmStatus::decode(b.arm_status(0, w).unwrap()).unwrap();
+    assert_eq!(s.state, ArmStatus::STATE_IDLE);
+    b.on_estop(
+        &Estop {
+            utime: 0,
+            engaged: true,
+            source: "test".into(),
+            reason: "r".into(),
+        },
+        w,
+    );
+    assert!(b.not_ready().unwrap().contains("e-stop"));
+}

@@ -1,8 +1,15 @@
 //! An emulated drake-iiwa-driver on LCM: publishes `lcmt_iiwa_status` for
-//! 7·N joints every `period_s` (5 ms) stamped with its clock (µs since the
-//! epoch; -1 for the first `unsynced_statuses`, as the real driver stamps
-//! its statuses until its clock sync has settled), and follows `lcmt_iiwa_command` setpoints, keeping only the
-//! latest, either directly or through a first-order lag of `lag_s`.
+//! 7·N joints every `period_s` (5 ms) stamped with its controller's clock,
+//! and follows `lcmt_iiwa_command` setpoints, keeping only the latest, either
+//! directly or through a first-order lag of `lag_s`.
+//!
+//! The clock is the KUKA controller's, as drake-iiwa-driver stamps
+//! `IIWA_STATUS.utime` (FRI's `getTimestampSec() * 1e6 +
+//! getTimestampNanoSec() / 1e3`): it starts at `clock_start_s` when the
+//! emulator starts (by default 0, far from the host's epoch time), runs
+//! `clock_drift_ppm` fast or slow against the host, and reads -1 for the
+//! first `unsynced_statuses`, as the real driver stamps its statuses until
+//! its clock sync has settled.
 //!
 //! It is strict where the real driver is, so a bridge bug ends the run
 //! loudly ([`Abort`]): a command within 0.25 s of the first status, a
@@ -32,6 +39,10 @@ pub struct DriverConfig {
     /// Statuses sent with `utime` -1 first, as the real driver does until its
     /// clock sync settles (it uses 200).
     pub unsynced_statuses: u64,
+    /// The controller clock when the emulator starts, s.
+    pub clock_start_s: f64,
+    /// How much faster (positive) or slower than the host's the controller clock runs, ppm.
+    pub clock_drift_ppm: f64,
 }
 
 impl DriverConfig {
@@ -48,7 +59,15 @@ impl DriverConfig {
             max_step_rad: 0.05,
             startup_guard_s: 0.25,
             unsynced_statuses: 20,
+            clock_start_s: 0.0,
+            clock_drift_ppm: 0.0,
         }
+    }
+
+    /// The controller clock (µs) `elapsed` after the emulator started.
+    pub fn controller_utime(&self, elapsed: Duration) -> i64 {
+        let s = self.clock_start_s + elapsed.as_secs_f64() * (1.0 + self.clock_drift_ppm * 1e-6);
+        (s * 1e6).round() as i64
     }
 }
 
@@ -204,15 +223,17 @@ pub fn run(
 ) -> anyhow::Result<()> {
     let (_sub, commands) = lcm.inbox::<LcmtIiwaCommand>(command_channel)?;
     let period = Duration::from_secs_f64(cfg.period_s);
+    let clock = cfg.clone();
     let mut model = DriverModel::new(cfg);
-    let mut next = Instant::now();
-    let mut last = Instant::now();
+    let started = Instant::now();
+    let mut next = started;
+    let mut last = started;
     while !stop() {
         let left = next.saturating_duration_since(Instant::now());
         lcm.handle_timeout(left)?;
         while let Ok(c) = commands.try_recv() {
             model
-                .on_command(&c.msg, tma_bus::runtime::now_utime())
+                .on_command(&c.msg, clock.controller_utime(started.elapsed()))
                 .map_err(|e| anyhow::anyhow!("drake-iiwa-driver emulator aborts: {e}"))?;
         }
         let now = Instant::now();
@@ -221,7 +242,7 @@ pub fn run(
         }
         let status = model.step(
             now.duration_since(last).as_secs_f64(),
-            tma_bus::runtime::now_utime(),
+            clock.controller_utime(now.duration_since(started)),
         );
         last = now;
         lcm.publish(status_channel, &status)?;
@@ -285,6 +306,20 @@ mod tests {
         assert_eq!(s.joint_position_measured, ok);
         assert_eq!(s.joint_position_commanded, ok);
         assert!((s.joint_velocity_estimated[0] - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_controller_clock_starts_at_its_offset_and_drifts() {
+        let cfg = DriverConfig {
+            clock_start_s: 12.5,
+            clock_drift_ppm: 100.0,
+            ..DriverConfig::two_arms()
+        };
+        assert_eq!(cfg.controller_utime(Duration::ZERO), 12_500_000);
+        // 100 s of host time: 100.01 s of controller time.
+        assert_eq!(cfg.controller_utime(Duration::from_secs(100)), 112_510_000);
+        let host = tma_bus::runtime::now_utime();
+        assert!(DriverConfig::two_arms().controller_utime(Duration::from_secs(1)) < host / 1000);
     }
 
     #[test]

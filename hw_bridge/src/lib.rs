@@ -4,10 +4,10 @@
 //! `IIWA_COMMAND` per status out, 7·N joints for N arms in one message).
 //! Grippers: Robotiq 3-finger over Modbus TCP. Split as Drake splits its iiwa
 //! interface: pure translators, unit-tested without a network —
-//! [`iiwa_frame`] (wire format, no allocation), [`trajectory`] (validation and
-//! cubic Hermite interpolation), [`limiter`] (per-cycle step bound), [`arm`]
-//! (one arm's states), [`bridge`] (start-up, holds, statuses), [`watch`]
-//! (planner heartbeat), [`modbus`] (MBAP framing), [`robotiq`] (register
+//! [`iiwa_frame`] (wire format, no allocation), [`trajectory`] (an admitted
+//! trajectory, cubic Hermite interpolation; admission itself is
+//! `tma_wire`'s, shared with the sim bridge), [`limiter`] (per-cycle step bound), [`arm`]
+//! (one arm's states), [`bridge`] (start-up, holds, statuses),  [`modbus`] (MBAP framing), [`robotiq`] (register
 //! map), [`gripper`] (activation and commands) — and thin transport loops:
 //! [`transport`] (the bridge on LCM), [`modbus_client`], [`gripper_link`].
 //!
@@ -24,13 +24,13 @@ pub mod gripper;
 pub mod gripper_link;
 pub mod iiwa_frame;
 pub mod limiter;
-pub mod limits;
 pub mod modbus;
 pub mod modbus_client;
 pub mod robotiq;
 pub mod robotiq_emu;
 pub mod trajectory;
 pub mod transport;
-pub mod watch;
 
 pub use error::{Error, Result};
+/// The joint limits the bridge enforces (`tma_wire`'s, shared with the sim bridge).
+pub use tma_wire::limits;

@@ -12,8 +12,11 @@
 //! * Every `tick_s` the holds are re-evaluated (a stale driver sends nothing
 //!   that would), and while the driver is stale or not seen yet
 //!   `ARM_STATUS_<ARM>` goes out every `quiet_status_s`.
+//! * The heartbeat state says whether trajectories are taken
+//!   ([`tma_wire::readiness`]): `ready`, `waiting: no IIWA_STATUS on
+//!   <channel>`, `waiting: driver start-up …`, or `holding: <reason>`.
 
-use crate::bridge::{Bridge, HoldCause};
+use crate::bridge::Bridge;
 use crate::gripper_link::{spawn_gripper, GripperConfig};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
@@ -174,11 +177,10 @@ pub fn run(bridge: Bridge, comp: &mut Component, cfg: &TransportConfig) -> Resul
         }
     }
 
-    comp.set_state("running");
     let tick = Duration::from_secs_f64(cfg.tick_s.max(0.001));
     let quiet = Duration::from_secs_f64(cfg.quiet_status_s.max(0.01));
     let mut last_quiet = Instant::now();
-    let mut last_cause: Option<Option<HoldCause>> = None;
+    let mut last_state = String::new();
     while !comp.should_stop() {
         comp.lcm.handle_timeout(tick)?;
         // Everything already queued first, so a late wake-up is not taken for a silent driver.
@@ -191,19 +193,30 @@ pub fn run(bridge: Bridge, comp: &mut Component, cfg: &TransportConfig) -> Resul
             g.publish_statuses(now);
             last_quiet = Instant::now();
         }
-        let cause = g.bridge.hold_cause();
+        let state = heartbeat_state(&g.bridge, &cfg.status_channel);
         drop(g);
-        if last_cause != Some(cause) {
-            comp.set_state(if cause.is_some() {
-                "holding"
-            } else {
-                "running"
-            });
-            last_cause = Some(cause);
+        if state != last_state {
+            comp.set_state(&state);
+            last_state = state;
         }
     }
     for h in threads {
         let _ = h.join();
     }
     Ok(())
+}
+
+/// The heartbeat state of the bridge now (see the module docs).
+fn heartbeat_state(bridge: &Bridge, status_channel: &str) -> String {
+    use tma_wire::readiness;
+    match bridge.not_ready() {
+        None => readiness::READY.to_string(),
+        Some(why) if bridge.hold_cause().is_some() => {
+            readiness::holding(why.strip_prefix("holding: ").unwrap_or(why))
+        }
+        Some(_) if bridge.bridge_now_us(0).is_none() => {
+            readiness::waiting(&format!("no IIWA_STATUS on {status_channel}"))
+        }
+        Some(why) => readiness::waiting(why),
+    }
 }

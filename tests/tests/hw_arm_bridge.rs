@@ -3,7 +3,6 @@
 //! and every hold and refusal reported with its reason on ARM_STATUS_LEFT.
 
 use std::time::{Duration, Instant};
-use tma_hw_bridge::limits::JointLimits;
 use tma_hw_bridge::trajectory::Trajectory;
 use tma_integration_tests::{hw, unique_url, Processes, Recorder};
 use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
@@ -116,7 +115,11 @@ fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
     let right0 = first_cmd.joint_position[7..].to_vec();
 
     let msg = traj(11, &start, &[(0, 0.3), (3, -0.2)], 1.5, 0);
-    let expected = Trajectory::from_msg(&msg, "left", &JointLimits::iiwa14(), 600.0).unwrap();
+    let expected = Trajectory::from(
+        tma_wire::Admission::iiwa14()
+            .admit(&msg, "left", &start, 0)
+            .unwrap(),
+    );
     rec.publish("ARM_TRAJECTORY_LEFT", &msg);
     status_where(&rec, |s| {
         s.trajectory_id == 11 && s.state == ArmStatus::STATE_EXECUTING
@@ -167,7 +170,13 @@ fn bad_trajectories_are_refused_with_the_reason_and_nothing_moves() {
     let (mut p, rec, start) = cell("refuse", &[]);
     let mut away = start.clone();
     away[1] += 0.2;
-    let now = tma_bus::runtime::now_utime();
+    // The bridge clock is the emulated controller's, not the host's.
+    let last = rec.decoded::<ArmStatus>("ARM_STATUS_LEFT").pop().expect("status");
+    let now = (last.bridge_time_s * 1e6).round() as i64;
+    assert!(
+        (now - tma_bus::runtime::now_utime()).abs() > 1_000_000_000_000,
+        "the emulated controller's clock is far from the host's"
+    );
     let mut six = traj(24, &start, &[(0, 0.1)], 1.0, 0);
     six.num_joints = 6;
     for row in six.position.iter_mut().chain(six.velocity.iter_mut()) {
@@ -177,7 +186,7 @@ fn bad_trajectories_are_refused_with_the_reason_and_nothing_moves() {
         (traj(21, &away, &[(0, 0.1)], 1.0, 0), "starts away"),
         (traj(22, &start, &[(0, 1.0)], 0.5, 0), "limit of joint 0"),
         (traj(23, &start, &[(0, 0.1)], 1.0, now - 5_000_000), "stale"),
-        (six, "6 joints"),
+        (six, "num_joints 6"),
         (
             traj(25, &start, &[(1, 3.0)], 20.0, 0),
             "position limit of joint 1",

@@ -407,6 +407,25 @@ impl ArmModel {
             .all(|(j, v)| (j.lower..=j.upper).contains(v))
     }
 
+    /// The same model with every joint's position range narrowed by `margin`
+    /// rad at both ends (what the planners use: they plan inside the range the
+    /// bridges admit). Errors when a range would close.
+    pub fn with_position_margin(mut self, margin: f64) -> Result<ArmModel> {
+        for j in &mut self.joints {
+            let (lower, upper) = (j.lower + margin, j.upper - margin);
+            if !(margin >= 0.0 && lower < upper) {
+                return Err(CellError::OutOfLimit {
+                    joint: j.name.clone(),
+                    value: margin,
+                    min: 0.0,
+                    max: 0.5 * (j.upper - j.lower),
+                });
+            }
+            (j.lower, j.upper) = (lower, upper);
+        }
+        Ok(self)
+    }
+
     /// Velocity limits, rad/s.
     pub fn velocity_limits(&self) -> JointVector {
         std::array::from_fn(|k| self.joints[k].velocity)

@@ -67,8 +67,12 @@ impl Cell {
         Self::from_parts(config, model)
     }
 
-    /// Builds a cell from an already parsed file and model.
+    /// Builds a cell from an already parsed file and the URDF's model; the
+    /// cell's arms get the model with its position ranges narrowed by the
+    /// file's `joint_limit_margin_deg`, so everything planned (and the MJCF's
+    /// joint ranges) stays inside what the bridges admit.
     pub fn from_parts(config: CellConfig, model: ArmModel) -> Result<Cell> {
+        let model = model.with_position_margin(config.joint_limit_margin_rad)?;
         config.check_against(&model)?;
         let self_pairs = Arc::new(model.self_collision_pairs());
         let model = Arc::new(model);

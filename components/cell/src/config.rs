@@ -95,6 +95,10 @@ pub struct CellConfig {
     pub velocity_scaling: f64,
     /// Fraction of acceleration limits used for planning.
     pub acceleration_scaling: f64,
+    /// Distance planned joint positions keep from both ends of the URDF's
+    /// ranges, rad (the bridges refuse trajectories closer than their own
+    /// margin, 1° by default: drake-iiwa-driver clamps commands 1° inside).
+    pub joint_limit_margin_rad: f64,
 }
 
 const XYZ_M: &str = "3 numbers [x, y, z] in metres";
@@ -216,6 +220,8 @@ impl CellConfig {
         let velocity_scaling = m.f64_in("velocity_scaling", 1e-3, 1.0, "a fraction in (0, 1]")?;
         let acceleration_scaling =
             m.f64_in("acceleration_scaling", 1e-3, 1.0, "a fraction in (0, 1]")?;
+        let joint_limit_margin_deg =
+            m.f64_in("joint_limit_margin_deg", 0.0, 10.0, "degrees in [0, 10]")?;
         m.finish()?;
         root.finish()?;
 
@@ -233,6 +239,7 @@ impl CellConfig {
             environment_margin,
             velocity_scaling,
             acceleration_scaling,
+            joint_limit_margin_rad: joint_limit_margin_deg.to_radians(),
         })
     }
 

@@ -357,8 +357,12 @@ mod tests {
     fn has_fourteen_limited_hinges_and_one_weld_per_arm_and_piece() {
         let text = generate(cell());
         assert_eq!(text.matches("type=\"hinge\"").count(), 14);
+        // The ±120° joints, narrowed by the cell file's planning margin.
+        let m = cell().config.joint_limit_margin_rad;
+        let r = 120f64.to_radians() - m;
+        assert!(m > 0.0);
         assert_eq!(
-            text.matches(" range=\"-2.0943951023931953 2.0943951023931953\"")
+            text.matches(&format!(" range=\"{} {}\"", num(-r), num(r)))
                 .count(),
             6
         );

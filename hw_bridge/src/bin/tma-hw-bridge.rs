@@ -13,6 +13,7 @@ use tma_hw_bridge::bridge::{Bridge, BridgeConfig};
 use tma_hw_bridge::gripper_link::{with_default_port, GripperConfig};
 use tma_hw_bridge::limits::JointLimits;
 use tma_hw_bridge::transport::{self, TransportConfig};
+use tma_wire::{Admission, AdmissionConfig};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -45,16 +46,16 @@ struct Args {
     #[arg(long, default_value_t = 1.0)]
     gmp_timeout_s: f64,
     /// Refuse trajectories whose first point is farther from the measured position, rad
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = AdmissionConfig::default().start_tolerance_rad)]
     start_tolerance_rad: f64,
-    /// Refuse trajectories whose start_utime is older, s
-    #[arg(long, default_value_t = 0.5)]
+    /// Refuse trajectories whose start_utime is further before the bridge clock (the driver's), s
+    #[arg(long, default_value_t = AdmissionConfig::default().max_age_s)]
     max_trajectory_age_s: f64,
-    /// Refuse trajectories starting later than this from now, s
-    #[arg(long, default_value_t = 10.0)]
+    /// Refuse trajectories whose start_utime is further ahead of the bridge clock (the driver's), s
+    #[arg(long, default_value_t = AdmissionConfig::default().max_ahead_s)]
     max_ahead_s: f64,
     /// Refuse trajectories longer than this, s
-    #[arg(long, default_value_t = 600.0)]
+    #[arg(long, default_value_t = AdmissionConfig::default().max_duration_s)]
     max_duration_s: f64,
     /// Largest setpoint change per command, as time at the velocity limit, s
     #[arg(long, default_value_t = 0.0075)]
@@ -63,10 +64,10 @@ struct Args {
     #[arg(long)]
     urdf: Option<std::path::PathBuf>,
     /// Refuse trajectories within this of a joint's range ends, deg (drake-iiwa-driver clamps 1° inside)
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = tma_wire::admission::DEFAULT_POSITION_MARGIN_DEG)]
     position_margin_deg: f64,
-    /// Scale of the iiwa 14 velocity limits (≤ 1 for a careful first run)
-    #[arg(long, default_value_t = 1.0)]
+    /// Scale of the URDF velocity limits admitted (≤ 1 for a careful first run)
+    #[arg(long, default_value_t = AdmissionConfig::default().velocity_scale)]
     velocity_scale: f64,
     /// A gripper: ARM=HOST[:PORT] (port 502 by default); repeat per arm
     #[arg(long = "gripper", value_name = "ARM=HOST[:PORT]")]
@@ -85,28 +86,31 @@ struct Args {
 fn main() -> anyhow::Result<()> {
     let a = Args::parse();
     anyhow::ensure!(!a.arms.is_empty(), "--arms needs at least one arm");
-    anyhow::ensure!(
-        a.velocity_scale > 0.0 && a.velocity_scale <= 1.0,
-        "--velocity-scale must be in (0, 1]"
-    );
     let limits = match &a.urdf {
         Some(p) => JointLimits::load(p).with_context(|| format!("--urdf {}", p.display()))?,
         None => JointLimits::iiwa14(),
     };
-    let limits = limits
-        .with_velocity_scale(a.velocity_scale)
-        .with_position_margin(a.position_margin_deg.to_radians());
-    let arms = a
-        .arms
-        .iter()
-        .map(|name| ArmConfig {
-            limits,
+    let admission = Admission::new(
+        limits,
+        AdmissionConfig {
+            position_margin_rad: a.position_margin_deg.to_radians(),
+            velocity_scale: a.velocity_scale,
             start_tolerance_rad: a.start_tolerance_rad,
             max_age_s: a.max_trajectory_age_s,
             max_ahead_s: a.max_ahead_s,
             max_duration_s: a.max_duration_s,
+        },
+    )
+    .context(
+        "admission flags (--velocity-scale, --position-margin-deg, --start-tolerance-rad, --max-*)",
+    )?;
+    let arms = a
+        .arms
+        .iter()
+        .map(|name| ArmConfig {
+            name: name.clone(),
+            admission: admission.clone(),
             step_s: a.step_s,
-            ..ArmConfig::iiwa14(name)
         })
         .collect();
     let mut grippers = Vec::new();

@@ -39,6 +39,15 @@ struct Args {
     /// Statuses stamped utime -1 first (the real driver: until its clock sync settles)
     #[arg(long, default_value_t = 20)]
     unsynced_statuses: u64,
+    /// The controller clock at start, s: IIWA_STATUS.utime is the KUKA cabinet's clock, not the host's
+    #[arg(long, default_value_t = 0.0)]
+    clock_start_s: f64,
+    /// Controller clock drift against the host, ppm
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    clock_drift_ppm: f64,
+    /// Start at the home poses of the cell file in DIR (its arms in order) instead of --initial
+    #[arg(long, conflicts_with = "initial")]
+    models: Option<std::path::PathBuf>,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -49,9 +58,28 @@ fn main() -> anyhow::Result<()> {
         lag_s: a.lag_s,
         max_step_rad: a.max_step_rad,
         unsynced_statuses: a.unsynced_statuses,
+        clock_start_s: a.clock_start_s,
+        clock_drift_ppm: a.clock_drift_ppm,
         ..DriverConfig::two_arms()
     };
-    if !a.initial.is_empty() {
+    anyhow::ensure!(
+        a.clock_start_s.is_finite()
+            && a.clock_drift_ppm.is_finite()
+            && a.clock_drift_ppm.abs() < 1e5,
+        "--clock-start-s and --clock-drift-ppm must be finite (drift below 1e5 ppm)"
+    );
+    if let Some(dir) = &a.models {
+        let cell =
+            tma_cell::Cell::load(dir).with_context(|| format!("--models {}", dir.display()))?;
+        anyhow::ensure!(
+            cell.arms.len() == a.num_robots,
+            "--models {}: the cell has {} arms, --num-robots is {}",
+            dir.display(),
+            cell.arms.len(),
+            a.num_robots
+        );
+        cfg.initial = cell.arms.iter().flat_map(|arm| arm.home).collect();
+    } else if !a.initial.is_empty() {
         anyhow::ensure!(
             a.initial.len() == 7 * a.num_robots,
             "--initial needs {} values",

@@ -86,15 +86,15 @@ mod tests {
     fn never_seen_is_not_lost_then_silence_and_stop_are() {
         let mut w = PeerWatch::new("tma-global-motion-planner", 1.0);
         assert!(!w.lost(1_000_000_000));
-        w.on_heartbeat(&hb("tma-task-planner", "ready"), 0);
+        w.on_heartbeat(&hb("tma-task-planner", "running"), 0);
         assert!(!w.seen());
-        w.on_heartbeat(&hb("tma-global-motion-planner", "ready"), 0);
+        w.on_heartbeat(&hb("tma-global-motion-planner", "running"), 0);
         assert!(!w.lost(900_000));
         assert!(w.lost(1_100_000));
         assert!(w
             .reason(1_100_000)
             .contains("lost heartbeat of tma-global-motion-planner"));
-        w.on_heartbeat(&hb("tma-global-motion-planner", "ready"), 1_200_000);
+        w.on_heartbeat(&hb("tma-global-motion-planner", "running"), 1_200_000);
         assert!(!w.lost(1_300_000));
         w.on_heartbeat(&hb("tma-global-motion-planner", "stopped"), 1_400_000);
         assert!(w.lost(1_400_000));

@@ -12,7 +12,7 @@ use tma_cell::ArmModel;
 pub const DOF: usize = tma_cell::DOF;
 
 /// The project's iiwa 14 URDF, embedded so the bridge needs no files to start.
-const IIWA14_URDF: &str = include_str!("../../models/iiwa14.urdf");
+const IIWA14_URDF: &str = include_str!("../../../models/iiwa14.urdf");
 
 /// Position, velocity and acceleration limits of one arm's joints.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -85,7 +85,7 @@ mod tests {
         assert!((l.velocity[5] - 2.356194490192345).abs() < 1e-12);
         assert_eq!(l.acceleration, [8.0, 8.0, 10.0, 10.0, 15.0, 15.0, 20.0]);
         assert!(l.lower.iter().zip(&l.upper).all(|(a, b)| a < b));
-        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/iiwa14.urdf");
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/iiwa14.urdf");
         assert_eq!(JointLimits::load(&file).unwrap(), l);
         let narrow = l.with_position_margin(0.1).with_velocity_scale(0.5);
         assert!((narrow.upper[0] - (l.upper[0] - 0.1)).abs() < 1e-12);
