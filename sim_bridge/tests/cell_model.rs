@@ -40,10 +40,14 @@ fn sim_with(cell: &Cell, options: SimOptions) -> CellSim {
 use common::max_abs_diff;
 
 #[test]
-fn loads_with_two_times_seven_hinges_at_the_iiwa_limits() {
-    let s = sim(&cell());
+fn loads_with_two_times_seven_hinges_inside_the_iiwa_limits_by_the_cells_margin() {
+    let cell = cell();
+    let s = sim(&cell);
     let m = s.model();
     let deg = [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0f64];
+    // The cell's planning margin inside the URDF's ranges (cell.toml).
+    let margin = cell.config.joint_limit_margin_rad;
+    assert!(margin > 0.0);
     for arm in ["left", "right"] {
         for (k, d) in deg.iter().enumerate() {
             let j = m
@@ -53,7 +57,8 @@ fn loads_with_two_times_seven_hinges_at_the_iiwa_limits() {
             assert_eq!(m.jnt_limited()[j], 1);
             let (lo, hi) = (m.jnt_range()[2 * j], m.jnt_range()[2 * j + 1]);
             assert!(
-                (hi - d.to_radians()).abs() < 1e-9 && (lo + d.to_radians()).abs() < 1e-9,
+                (hi - (d.to_radians() - margin)).abs() < 1e-9
+                    && (lo + d.to_radians() - margin).abs() < 1e-9,
                 "{arm} {k}: {lo} {hi}"
             );
         }

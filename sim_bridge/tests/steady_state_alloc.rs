@@ -68,4 +68,24 @@ fn stepping_tracking_and_reading_contacts_allocate_nothing() {
         0,
         "allocations during 500 steady-state steps"
     );
+    // A braking stop (set up with an allocation) then steps without any,
+    // through its end into the hold.
+    sim.run_until(sim.time() + 2.0).expect("steps");
+    sim.arm_joints_into(0, &mut q).expect("joints");
+    let t = ArmTrajectory::smooth_move(&q, &home, 2.0, 41).expect("trajectory");
+    sim.execute(0, t, sim.time(), 2).expect("accepted");
+    sim.run_until(sim.time() + 1.0).expect("steps");
+    sim.brake(0, &[8.0, 8.0, 10.0]).expect("brake");
+    assert!(
+        sim.braking_until(0).is_some(),
+        "braking from a moving setpoint"
+    );
+    let before = ALLOCS.load(Ordering::Relaxed);
+    for _ in 0..200 {
+        sim.step().expect("step");
+        let _ = sim.progress(0);
+    }
+    assert!(sim.braking_until(0).is_none(), "the stop ended");
+    let after = ALLOCS.load(Ordering::Relaxed);
+    assert_eq!(after - before, 0, "allocations during 200 braking steps");
 }

@@ -93,7 +93,7 @@ fn bad_trajectories_are_refused_with_a_reason_and_the_arm_holds() {
     for r in m.position.iter_mut().chain(m.velocity.iter_mut()) {
         r.truncate(6);
     }
-    cases.push(("6 joints", m));
+    cases.push(("num_joints 6", m));
     let mut m = good(102);
     m.position[4][2] = f64::NAN;
     cases.push(("not finite", m));
@@ -103,7 +103,7 @@ fn bad_trajectories_are_refused_with_a_reason_and_the_arm_holds() {
         .map(|(j, &q)| if j == 0 { 3.1 } else { q })
         .collect();
     cases.push((
-        "outside the limits",
+        "breaks the position limit",
         cubic(103, "left", &q0, &far, 30.0, 31, 0),
     ));
     let away: Vec<f64> = q0.iter().map(|q| q - 0.3).collect();
@@ -113,21 +113,21 @@ fn bad_trajectories_are_refused_with_a_reason_and_the_arm_holds() {
     m.time_s.clear();
     m.position.clear();
     m.velocity.clear();
-    cases.push(("0 points", m));
+    cases.push(("num_points 0", m));
     let mut m = good(106);
     m.time_s[3] = m.time_s[2];
-    cases.push(("is not after", m));
+    cases.push(("does not come after", m));
     let mut m = good(107);
     m.arm = "right".into();
     cases.push(("on the channel of", m));
     let fast: Vec<f64> = q0.iter().map(|q| q - 0.5).collect();
     cases.push((
-        "beyond the limit",
+        "breaks the velocity limit",
         cubic(108, "left", &q0, &fast, 0.2, 11, 0),
     ));
     let mut m = good(109);
     m.start_utime = tma_bus::runtime::now_utime();
-    cases.push(("not the wall clock", m));
+    cases.push(("start_utime is on the bridge clock", m));
     for (reason, msg) in &cases {
         bus.publish(&ch, msg);
         let id = msg.trajectory_id;

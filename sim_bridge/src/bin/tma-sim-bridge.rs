@@ -1,10 +1,12 @@
 //! `tma-sim-bridge`: the two-iiwa cell in MuJoCo on the bus — the transport loop
 //! around [`tma_sim_bridge::bridge::SimBridge`].
 //!
-//! Receives on its own LCM instance into a queue, drains it before every
+//! Receives on its own LCM instance into a queue (each message stamped with
+//! its wall-clock receipt time), drains every pending message before each
 //! physics step, steps when the pace ([`tma_sim_bridge::bridge::Pacer`]) says
-//! so and publishes what came due. See `sim_bridge/README.md` for channels
-//! and clock semantics.
+//! so and publishes what came due; the heartbeat state follows
+//! [`SimBridge::heartbeat_state`] (`ready`, `holding: …`). See
+//! `sim_bridge/README.md` for channels, clock and safety semantics.
 
 use std::path::PathBuf;
 use std::sync::mpsc;
@@ -14,6 +16,8 @@ use anyhow::Context;
 use clap::Parser;
 use tma_bus::runtime::{now_utime, CommonArgs, Component};
 use tma_sim_bridge::bridge::{self, BridgeOptions, Pace, Pacer, PieceSource, SimBridge, Speed};
+use tma_wire::admission::DEFAULT_POSITION_MARGIN_DEG;
+use tma_wire::AdmissionConfig;
 
 /// The MuJoCo two-iiwa cell behind ARM_TRAJECTORY/ARM_STATUS, GRIPPER_*, CELL_STATE (and IIWA_* with --iiwa-driver).
 #[derive(Parser, Debug)]
@@ -42,9 +46,44 @@ struct Args {
     /// rehearsing tma-hw-bridge, which speaks those, against --iiwa-driver)
     #[arg(long, requires = "iiwa_driver")]
     no_bridge_channels: bool,
-    /// Refuse trajectories whose start_utime is further ahead of the bridge clock, s
-    #[arg(long, default_value_t = 600.0)]
+    /// Process whose TMA_HEARTBEAT must keep coming once it was seen
+    #[arg(long, default_value = bridge::GMP_NAME)]
+    gmp_name: String,
+    /// Hold (brake every arm) when its heartbeat was missing this long, wall s
+    #[arg(long, default_value_t = bridge::GMP_TIMEOUT_S)]
+    gmp_timeout_s: f64,
+    /// Refuse trajectories whose first point is farther from the measured position, rad
+    #[arg(long, default_value_t = AdmissionConfig::default().start_tolerance_rad)]
+    start_tolerance_rad: f64,
+    /// Refuse trajectories whose start_utime is further before the bridge clock (simulated time), s
+    #[arg(long, default_value_t = AdmissionConfig::default().max_age_s)]
+    max_trajectory_age_s: f64,
+    /// Refuse trajectories whose start_utime is further ahead of the bridge clock (simulated time), s
+    #[arg(long, default_value_t = AdmissionConfig::default().max_ahead_s)]
     max_ahead_s: f64,
+    /// Refuse trajectories longer than this, s
+    #[arg(long, default_value_t = AdmissionConfig::default().max_duration_s)]
+    max_duration_s: f64,
+    /// Refuse trajectories within this of a joint's URDF range ends, deg (drake-iiwa-driver clamps 1° inside)
+    #[arg(long, default_value_t = DEFAULT_POSITION_MARGIN_DEG)]
+    position_margin_deg: f64,
+    /// Scale of the URDF velocity limits admitted (≤ 1 for a careful bridge)
+    #[arg(long, default_value_t = AdmissionConfig::default().velocity_scale)]
+    velocity_scale: f64,
+}
+
+impl Args {
+    /// The admission settings of the flags.
+    fn admission(&self) -> AdmissionConfig {
+        AdmissionConfig {
+            position_margin_rad: self.position_margin_deg.to_radians(),
+            velocity_scale: self.velocity_scale,
+            start_tolerance_rad: self.start_tolerance_rad,
+            max_age_s: self.max_trajectory_age_s,
+            max_ahead_s: self.max_ahead_s,
+            max_duration_s: self.max_duration_s,
+        }
+    }
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
@@ -57,19 +96,29 @@ fn run(args: Args) -> anyhow::Result<()> {
         .with_context(|| format!("loading the cell from {}", args.models.display()))?;
     let scenario = bridge::setup::scenario(&cell, &source)?;
     let (cell, sim, pieces) = bridge::build(&args.models, &scenario)?;
+    let admission = bridge::admission(&cell, args.admission()).context(
+        "admission flags (--velocity-scale, --position-margin-deg, --start-tolerance-rad, --max-*)",
+    )?;
+    bridge::setup::check_admission(&sim, &admission).context("--position-margin-deg")?;
+    anyhow::ensure!(
+        args.gmp_timeout_s.is_finite() && args.gmp_timeout_s > 0.0,
+        "--gmp-timeout-s {}: expected a positive number of seconds",
+        args.gmp_timeout_s
+    );
     let options = BridgeOptions {
         bridge_channels: !args.no_bridge_channels,
         iiwa_driver: args.iiwa_driver,
-        max_ahead_s: args.max_ahead_s,
-        max_velocity: bridge::setup::velocity_limits(&cell),
+        admission,
+        gmp_name: args.gmp_name.clone(),
+        gmp_timeout_s: args.gmp_timeout_s,
         ..BridgeOptions::default()
     };
     let mut bridge = SimBridge::new(sim, pieces, options);
-    let (tx, rx) = mpsc::channel::<(String, Vec<u8>)>();
+    let (tx, rx) = mpsc::channel::<(String, Vec<u8>, i64)>();
     comp.lcm
         .subscribe_raw(&bridge.listen_pattern(), move |ch, data, _| {
             // The receiver lives as long as the loop; a send after it is gone is moot.
-            let _ = tx.send((ch.to_string(), data.to_vec()));
+            let _ = tx.send((ch.to_string(), data.to_vec(), now_utime()));
         })?;
     let publisher = comp.lcm.publisher();
     let mut sink = |channel: &str, bytes: &[u8]| {
@@ -84,15 +133,18 @@ fn run(args: Args) -> anyhow::Result<()> {
         "simulating {}",
         args.models.join("cell.xml").display()
     );
-    comp.set_state("running");
+    let mut state = bridge.heartbeat_state().to_string();
+    comp.set_state(&state);
     let dt = bridge.sim().timestep();
     let mut pacer = Pacer::new(args.speed, bridge.time(), Instant::now());
     let mut last_report = Instant::now();
     let (mut steps, mut sim_at_report) = (0u64, bridge.time());
     while !comp.should_stop() {
-        comp.lcm.handle_timeout(Duration::ZERO)?;
-        while let Ok((ch, bytes)) = rx.try_recv() {
-            bridge.on_message(&ch, &bytes);
+        // Everything already queued first, so a late wake-up of this process
+        // is not taken for a silent planner.
+        comp.lcm.handle_pending()?;
+        while let Ok((ch, bytes, at)) = rx.try_recv() {
+            bridge.on_message_at(&ch, &bytes, at);
         }
         match pacer.pace(Instant::now(), bridge.time(), dt, bridge.busy()) {
             Pace::Step => {
@@ -109,6 +161,11 @@ fn run(args: Args) -> anyhow::Result<()> {
                     std::thread::sleep(d);
                 }
             }
+        }
+        if bridge.heartbeat_state() != state {
+            state.clear();
+            state.push_str(bridge.heartbeat_state());
+            comp.set_state(&state);
         }
         if last_report.elapsed() >= Duration::from_secs(10) {
             let wall = last_report.elapsed().as_secs_f64();

@@ -7,9 +7,13 @@
 //!
 //! Time: the bridge clock is the simulated time, s from the bridge's start
 //! (`ARM_STATUS.bridge_time_s`, `CELL_STATE.sim_time_s`, `IIWA_STATUS.utime`
-//! in µs). A trajectory's `start_utime` is read on that clock in µs; 0 means
-//! now, a time past means now (late but whole), more than
-//! [`BridgeOptions::max_ahead_s`] ahead is refused.
+//! in µs). A trajectory's `start_utime` is read on that clock in µs. Every
+//! trajectory passes the one admission check both bridges call
+//! ([`tma_wire::Admission`], [`BridgeOptions::admission`]): shape, limits
+//! between the samples, start near the measured position, `start_utime` 0 or
+//! past by at most `max_age_s` = now (late but whole), at most `max_ahead_s`
+//! ahead. The wall clock (`utime` of [`SimBridge::on_message_at`] and
+//! [`SimBridge::step`]) stamps messages and measures silences only.
 //!
 //! Due times, in simulated time: `ARM_STATUS_<ARM>` every 5 ms (200 Hz),
 //! `GRIPPER_STATUS_<ARM>` every 20 ms and at once after a command,
@@ -19,43 +23,71 @@
 //! messages come alternately 4 and 6 ms apart, 5 ms on average).
 //!
 //! Startup and bad input: the arms start at their home position and hold it;
-//! a refused trajectory stops a running one and the arm holds where it is
-//! (state `REFUSED`, the reason in `message`, the refused id in
-//! `trajectory_id`); undecodable bytes are logged and dropped.
+//! a refused trajectory ends a running one with a braking stop
+//! ([`CellSim::brake`] at the URDF's acceleration limits, as the hardware
+//! bridge brakes) and the arm holds where it came to rest (state `REFUSED`,
+//! the reason in `message`, the refused id in `trajectory_id`); undecodable
+//! bytes are logged and dropped.
+//!
+//! Holds, as the hardware bridge's ([`super::safety`]): `TMA_ESTOP` engaged,
+//! or the global motion planner's `TMA_HEARTBEAT` silent for
+//! [`BridgeOptions::gmp_timeout_s`] of wall time once it has been seen (or
+//! saying `stopped`), brakes every arm from the next physics step on, state
+//! `HOLDING` with the reason in `message`, and refuses trajectories
+//! ("refused while holding: …") until the cause is gone; then `IDLE`,
+//! waiting for a new trajectory. The e-stop outranks the lost planner. The
+//! holds are re-evaluated at every step, so silence is noticed without a
+//! message. Readiness for the heartbeat: [`SimBridge::heartbeat_state`].
 
 use tma_lcmtypes::channels;
 use tma_lcmtypes::drake::LcmtIiwaCommand;
-use tma_lcmtypes::tma::{ArmStatus, GripperCommand as GripperMsg, JointTrajectory};
+use tma_lcmtypes::tma::{
+    ArmStatus, Estop, GripperCommand as GripperMsg, Heartbeat, JointTrajectory,
+};
 use tma_lcmtypes::Message;
+use tma_wire::{readiness, Admission};
 
 use super::iiwa::IiwaEmu;
-use super::translate::{self, ArmReport, BusPiece, TrajectoryLimits};
-use crate::physics::{CellContact, CellSim, PhysicsError};
+use super::safety::{HoldCause, HoldChange, Holds};
+use super::translate::{self, ArmReport, BusPiece};
+use crate::physics::{ArmTrajectory, CellContact, CellSim, PhysicsError};
+
+/// The process whose heartbeat the bridge watches by default (as `tma-hw-bridge`).
+pub const GMP_NAME: &str = "tma-global-motion-planner";
+/// Its heartbeat's silence, wall s, after which the bridge holds (as `tma-hw-bridge`).
+pub const GMP_TIMEOUT_S: f64 = 1.0;
 
 /// What the bridge speaks and how strictly it checks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BridgeOptions {
-    /// Speak `ARM_TRAJECTORY_`/`ARM_STATUS_`/`GRIPPER_*_<ARM>` (off when rehearsing
-    /// `tma-hw-bridge`, which speaks them itself, against `--iiwa-driver`).
+    /// Speak `ARM_TRAJECTORY_`/`ARM_STATUS_`/`GRIPPER_*_<ARM>` and obey
+    /// `TMA_ESTOP` and the planner's heartbeat (off when rehearsing
+    /// `tma-hw-bridge`, which does all that itself, against `--iiwa-driver`).
     pub bridge_channels: bool,
     /// Also speak drake-iiwa-driver's `IIWA_STATUS` / `IIWA_COMMAND`.
     pub iiwa_driver: bool,
-    /// How far ahead of the bridge clock a `start_utime` may be, s.
-    pub max_ahead_s: f64,
+    /// The admission check of every trajectory, and the acceleration limits
+    /// braking stops use (built from the raw URDF: [`super::setup::admission`]).
+    pub admission: Admission,
     /// `IIWA_COMMAND` silent this long (bridge clock, s) hands the arms back to `ARM_TRAJECTORY`.
     pub iiwa_command_timeout_s: f64,
-    /// Velocity limit of each joint of each arm (cell order), rad/s; empty: unchecked.
-    pub max_velocity: Vec<Vec<f64>>,
+    /// The process whose `TMA_HEARTBEAT` must keep coming once it was seen.
+    pub gmp_name: String,
+    /// Its silence (wall clock, s) after which the bridge holds.
+    pub gmp_timeout_s: f64,
 }
 
 impl Default for BridgeOptions {
+    /// Bridge channels on, no driver emulation, [`Admission::iiwa14`] (the
+    /// embedded URDF, the shared defaults), [`GMP_NAME`] lost after [`GMP_TIMEOUT_S`].
     fn default() -> Self {
         BridgeOptions {
             bridge_channels: true,
             iiwa_driver: false,
-            max_ahead_s: 600.0,
+            admission: Admission::iiwa14(),
             iiwa_command_timeout_s: 1.0,
-            max_velocity: Vec::new(),
+            gmp_name: GMP_NAME.to_string(),
+            gmp_timeout_s: GMP_TIMEOUT_S,
         }
     }
 }
@@ -86,6 +118,12 @@ pub struct SimBridge {
     pieces: Vec<BusPiece>,
     iiwa: IiwaEmu,
     following_iiwa: bool,
+    holds: Holds,
+    /// Acceleration limits of the braking stops, rad/s² per joint.
+    accel: Vec<f64>,
+    /// Measured joints of one arm (scratch for the admission).
+    measured: Vec<f64>,
+    heartbeat_state: String,
     next_status: f64,
     next_cell: f64,
     status_msg: ArmStatus,
@@ -108,7 +146,9 @@ impl SimBridge {
             })
             .collect();
         let k = names.len();
-        SimBridge {
+        let accel = options.admission.limits().acceleration.to_vec();
+        let holds = Holds::new(&options.gmp_name, options.gmp_timeout_s);
+        let mut bridge = SimBridge {
             sim,
             options,
             arms,
@@ -127,12 +167,18 @@ impl SimBridge {
             pieces,
             iiwa: IiwaEmu::default(),
             following_iiwa: false,
+            holds,
+            measured: vec![0.0; accel.len()],
+            accel,
+            heartbeat_state: String::new(),
             next_status: 0.0,
             next_cell: 0.0,
             status_msg: ArmStatus::default(),
             contacts: Vec::new(),
             buf: Vec::new(),
-        }
+        };
+        bridge.refresh_readiness();
+        bridge
     }
 
     /// The simulated cell.
@@ -160,6 +206,75 @@ impl SimBridge {
         })
     }
 
+    /// `TMA_HEARTBEAT.state` for the bridge now: [`readiness::READY`] while it
+    /// takes trajectories, else `holding: <reason>` (a hold, or the arms
+    /// following `IIWA_COMMAND`) or `waiting: <reason>` (no bridge channels).
+    /// Changes only with the state, so the caller may compare it every loop.
+    pub fn heartbeat_state(&self) -> &str {
+        &self.heartbeat_state
+    }
+
+    /// Why the bridge takes no trajectory now; `None` when it is ready.
+    pub fn readiness(&self) -> Option<&str> {
+        readiness::not_ready_reason(&self.heartbeat_state)
+    }
+
+    /// The hold in force (e-stop or lost planner), if any.
+    pub fn hold_cause(&self) -> Option<HoldCause> {
+        self.holds.cause()
+    }
+
+    fn refresh_readiness(&mut self) {
+        let state = if self.holds.cause().is_some() {
+            readiness::holding(self.holds.reason())
+        } else if !self.options.bridge_channels {
+            readiness::waiting(
+                "no bridge channels (--no-bridge-channels): the arms take IIWA_COMMAND only",
+            )
+        } else if self.following_iiwa {
+            readiness::holding("the arms follow IIWA_COMMAND (--iiwa-driver)")
+        } else {
+            readiness::READY.to_string()
+        };
+        if state != self.heartbeat_state {
+            tracing::info!(%state, "readiness");
+            self.heartbeat_state = state;
+        }
+    }
+
+    /// Re-evaluates the holds at wall time `utime` (µs): a hold that begins
+    /// brakes every arm; one that ends makes them `IDLE`. [`SimBridge::step`]
+    /// calls it every step; allocates only when the hold changes.
+    pub fn update_holds(&mut self, utime: i64) {
+        if !self.options.bridge_channels {
+            return;
+        }
+        match self.holds.update(utime) {
+            None => return,
+            Some(HoldChange::Hold(cause)) => {
+                tracing::warn!(?cause, "{}", self.holds.message());
+                for k in 0..self.arms.len() {
+                    self.brake(k);
+                }
+                set_reports(
+                    &mut self.reports,
+                    ArmStatus::STATE_HOLDING,
+                    self.holds.message(),
+                );
+            }
+            Some(HoldChange::Released(cause)) => {
+                let why = HoldChange::release_message(cause);
+                tracing::info!("{why}");
+                if self.following_iiwa {
+                    set_reports(&mut self.reports, ArmStatus::STATE_HOLDING, FOLLOWING);
+                } else {
+                    set_reports(&mut self.reports, ArmStatus::STATE_IDLE, why);
+                }
+            }
+        }
+        self.refresh_readiness();
+    }
+
     /// Every channel the bridge listens to, as one LCM regex.
     pub fn listen_pattern(&self) -> String {
         let mut names: Vec<String> = Vec::new();
@@ -168,6 +283,8 @@ impl SimBridge {
                 names.push(a.trajectory.clone());
                 names.push(a.gripper_command.clone());
             }
+            names.push(channels::HEARTBEAT.to_string());
+            names.push(channels::ESTOP.to_string());
         }
         if self.options.iiwa_driver {
             names.push(channels::IIWA_COMMAND.to_string());
@@ -175,8 +292,15 @@ impl SimBridge {
         format!("({})", names.join("|"))
     }
 
-    /// Handles one received message; bad bytes and bad content are logged, never fatal.
+    /// Handles one message received now (the wall clock); see [`SimBridge::on_message_at`].
     pub fn on_message(&mut self, channel: &str, bytes: &[u8]) {
+        self.on_message_at(channel, bytes, tma_bus::runtime::now_utime());
+    }
+
+    /// Handles one message received at wall time `utime` (µs since the
+    /// epoch; it times the planner's heartbeats). Bad bytes and bad content
+    /// are logged, never fatal.
+    pub fn on_message_at(&mut self, channel: &str, bytes: &[u8], utime: i64) {
         if self.options.iiwa_driver && channel == channels::IIWA_COMMAND {
             match LcmtIiwaCommand::decode(bytes) {
                 Ok(m) => self.on_iiwa_command(&m),
@@ -185,6 +309,23 @@ impl SimBridge {
             return;
         }
         if !self.options.bridge_channels {
+            return;
+        }
+        if channel == channels::HEARTBEAT {
+            match Heartbeat::decode(bytes) {
+                Ok(hb) => {
+                    self.holds.on_heartbeat(&hb, utime);
+                    self.update_holds(utime);
+                }
+                Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
+            }
+            return;
+        }
+        if channel == channels::ESTOP {
+            match Estop::decode(bytes) {
+                Ok(e) => self.on_estop(&e, utime),
+                Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
+            }
             return;
         }
         for k in 0..self.arms.len() {
@@ -206,10 +347,26 @@ impl SimBridge {
         tracing::debug!(%channel, "not ours");
     }
 
-    fn refuse(&mut self, k: usize, id: i64, reason: &str) {
-        if let Err(e) = self.sim.hold_here(k) {
-            tracing::error!("cannot hold {}: {e}", self.names[k]);
+    /// A `TMA_ESTOP` received at wall time `utime`: engaged brakes every arm
+    /// from the next physics step on and holds; released ends that hold.
+    pub fn on_estop(&mut self, e: &Estop, utime: i64) {
+        self.holds.on_estop(e);
+        self.update_holds(utime);
+    }
+
+    /// A braking stop of arm `k` at the acceleration limits (a hold where it
+    /// is if the limits do not fit the arm, which the set-up rules out).
+    fn brake(&mut self, k: usize) {
+        if let Err(e) = self.sim.brake(k, &self.accel) {
+            tracing::error!("cannot brake {}: {e}; holding where it is", self.names[k]);
+            if let Err(e) = self.sim.hold_here(k) {
+                tracing::error!("cannot hold {}: {e}", self.names[k]);
+            }
         }
+    }
+
+    fn refuse(&mut self, k: usize, id: i64, reason: &str) {
+        self.brake(k);
         let r = &mut self.reports[k];
         r.state = ArmStatus::STATE_REFUSED;
         r.trajectory_id = id;
@@ -222,29 +379,31 @@ impl SimBridge {
         if k >= self.arms.len() {
             return;
         }
+        if self.holds.cause().is_some() {
+            let why = format!("refused while holding: {}", self.holds.reason());
+            return self.refuse(k, msg.trajectory_id, &why);
+        }
         if self.following_iiwa {
             return self.refuse(k, msg.trajectory_id, "the arms follow IIWA_COMMAND (--iiwa-driver); ARM_TRAJECTORY is taken again once IIWA_COMMAND has been silent for its timeout");
         }
-        let limits = TrajectoryLimits {
-            dof: self.sim.layout().arms[k].joints.len(),
-            max_velocity: self
-                .options
-                .max_velocity
-                .get(k)
-                .cloned()
-                .unwrap_or_default(),
-            max_ahead_s: self.options.max_ahead_s,
-        };
         let now = self.sim.time();
-        let admitted = match translate::trajectory(msg, &self.names[k], &limits, now) {
-            Ok(a) => a,
-            Err(e) => return self.refuse(k, msg.trajectory_id, &e.0),
-        };
-        let (late, start) = (admitted.late_s, admitted.start_time);
-        match self
-            .sim
-            .execute(k, admitted.trajectory, start, msg.trajectory_id)
-        {
+        let dof = self.sim.layout().arms[k].joints.len();
+        self.measured.resize(dof, 0.0);
+        let _ = self.sim.arm_joints_into(k, &mut self.measured);
+        let now_us = (now * 1e6).round() as i64;
+        let admitted =
+            match self
+                .options
+                .admission
+                .admit(msg, &self.names[k], &self.measured, now_us)
+            {
+                Ok(a) => a,
+                Err(e) => return self.refuse(k, msg.trajectory_id, &e.to_string()),
+            };
+        let late = admitted.late_s;
+        let start = admitted.start_us.map_or(now, |us| us as f64 * 1e-6);
+        let trajectory = ArmTrajectory::from(&admitted.curve);
+        match self.sim.execute(k, trajectory, start, admitted.id) {
             Ok(()) => {
                 let r = &mut self.reports[k];
                 r.state = ArmStatus::STATE_EXECUTING;
@@ -256,7 +415,8 @@ impl SimBridge {
                 };
                 tracing::info!(arm = %self.names[k], id = msg.trajectory_id, start, "trajectory accepted");
             }
-            Err(e) => self.refuse(k, msg.trajectory_id, &refusal_text(&e)),
+            // CellSim's own guard (model ranges, 0.05 rad start), looser than the admission.
+            Err(e) => self.refuse(k, msg.trajectory_id, &e.to_string()),
         }
     }
 
@@ -290,12 +450,14 @@ impl SimBridge {
             Ok(()) => {
                 if !self.following_iiwa {
                     tracing::info!("following IIWA_COMMAND");
+                    self.following_iiwa = true;
+                    self.refresh_readiness();
                 }
-                self.following_iiwa = true;
                 for r in &mut self.reports {
+                    // A hold's message stays: it says more.
                     if r.state != ArmStatus::STATE_HOLDING {
                         r.state = ArmStatus::STATE_HOLDING;
-                        r.message = "following IIWA_COMMAND (--iiwa-driver)".into();
+                        r.message = FOLLOWING.into();
                     }
                 }
             }
@@ -308,13 +470,16 @@ impl SimBridge {
         (self.iiwa.refused_early, self.iiwa.refused_bad)
     }
 
-    /// One physics step, then every message that has come due, through `sink(channel, bytes)`.
-    /// `utime` stamps the messages (wall clock, µs since the epoch).
+    /// The holds at wall time `utime` ([`SimBridge::update_holds`]), one
+    /// physics step, then every message that has come due, through
+    /// `sink(channel, bytes)`. `utime` stamps the messages (wall clock, µs
+    /// since the epoch).
     pub fn step(
         &mut self,
         utime: i64,
         sink: &mut dyn FnMut(&str, &[u8]),
     ) -> Result<(), PhysicsError> {
+        self.update_holds(utime);
         self.sim.step()?;
         let now = self.sim.time();
         if self.following_iiwa
@@ -326,10 +491,20 @@ impl SimBridge {
             self.following_iiwa = false;
             self.iiwa.clear_command();
             tracing::info!("IIWA_COMMAND silent; taking ARM_TRAJECTORY again");
-            for r in &mut self.reports {
-                r.state = ArmStatus::STATE_IDLE;
-                r.message = "IIWA_COMMAND stopped; holding its last setpoint".into();
+            if self.holds.cause().is_some() {
+                set_reports(
+                    &mut self.reports,
+                    ArmStatus::STATE_HOLDING,
+                    self.holds.message(),
+                );
+            } else {
+                set_reports(
+                    &mut self.reports,
+                    ArmStatus::STATE_IDLE,
+                    "IIWA_COMMAND stopped; holding its last setpoint",
+                );
             }
+            self.refresh_readiness();
         }
         // At the first step at or after each mark (stamped with the step's true time).
         let eps = 1e-9;
@@ -403,39 +578,19 @@ fn encode_send<M: Message>(
     }
 }
 
-/// The reason of a physics refusal, in the words `ARM_STATUS.message` carries.
-fn refusal_text(e: &PhysicsError) -> String {
-    match e {
-        PhysicsError::OutOfLimit {
-            joint,
-            time,
-            value,
-            min,
-            max,
-            ..
-        } => format!(
-            "outside the limits: joint {joint} = {value:.4} rad at t = {time:.3} s, range [{min:.4}, {max:.4}]"
-        ),
-        PhysicsError::StartsAway {
-            joint,
-            distance,
-            tolerance,
-            ..
-        } => format!(
-            "starts away from the measured position: joint {joint} is {distance:.4} rad off (tolerance {tolerance} rad)"
-        ),
-        other => other.to_string(),
+const FOLLOWING: &str = "following IIWA_COMMAND (--iiwa-driver)";
+
+/// Every arm's report to `state` with `message` (reusing the strings).
+fn set_reports(reports: &mut [ArmReport], state: i8, message: &str) {
+    for r in reports {
+        r.state = state;
+        if r.message != message {
+            r.message.clear();
+            r.message.push_str(message);
+        }
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::next_due;
-
-    #[test]
-    fn due_times_step_by_the_period_and_skip_ahead_after_a_gap() {
-        assert!((next_due(0.0, 0.002, 0.005) - 0.005).abs() < 1e-12);
-        assert!((next_due(0.005, 0.006, 0.005) - 0.010).abs() < 1e-12);
-        assert!((next_due(0.005, 0.0231, 0.005) - 0.025).abs() < 1e-12);
-    }
-}
+#[path = "core_tests.rs"]
+mod tests;

@@ -4,6 +4,8 @@ use std::path::{Path, PathBuf};
 
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
+use tma_wire::admission::ConfigError;
+use tma_wire::{Admission, AdmissionConfig, JointLimits};
 
 use super::translate::BusPiece;
 use crate::physics::{ArmSpec, CellSim, PhysicsError, SimOptions};
@@ -33,6 +35,26 @@ pub enum SetupError {
         path: String,
         /// Why.
         source: PhysicsError,
+    },
+    /// An admission setting is out of its range (a flag).
+    #[error("admission: {0}")]
+    Admission(#[from] ConfigError),
+    /// The admission lets a joint go beyond the model's joint range (a
+    /// `--position-margin-deg` below the cell's `joint_limit_margin_deg`).
+    #[error("the admission lets {arm} joint {joint} reach [{admitted_min:.4}, {admitted_max:.4}] rad, beyond the model's range [{model_min:.4}, {model_max:.4}]: raise the position margin to the cell's joint_limit_margin_deg or more")]
+    AdmissionBeyondModel {
+        /// The arm.
+        arm: String,
+        /// Joint index, 0-based.
+        joint: usize,
+        /// Admitted lower limit, rad.
+        admitted_min: f64,
+        /// Admitted upper limit, rad.
+        admitted_max: f64,
+        /// The model's lower limit, rad.
+        model_min: f64,
+        /// The model's upper limit, rad.
+        model_max: f64,
     },
     /// A scenario piece has no body `piece_<id>` in the model.
     #[error("scenario piece {id:?} has no body piece_{id} in the model")]
@@ -90,10 +112,36 @@ pub fn build(
     Ok((cell, sim, pieces))
 }
 
-/// The velocity limit of every joint of every arm (cell order), rad/s, from the URDF.
-pub fn velocity_limits(cell: &Cell) -> Vec<Vec<f64>> {
-    cell.arms
-        .iter()
-        .map(|a| a.model.velocity_limits().to_vec())
-        .collect()
+/// The admission check of the cell's arms: the RAW limits of the cell's URDF
+/// (`cell.config.urdf`, read again: the cell's arm models may be narrowed
+/// for the planners, and the margin must not be applied twice) with `config`
+/// (the bridge's flags; [`AdmissionConfig::default`] is the shared default).
+pub fn admission(cell: &Cell, config: AdmissionConfig) -> Result<Admission, SetupError> {
+    let urdf = JointLimits::load(&cell.config.urdf)?;
+    Ok(Admission::new(urdf, config)?)
+}
+
+/// Checks that everything `admission` admits lies within every arm's joint
+/// ranges in `sim`'s model (to 1e-9 rad), so the model's hard limits and
+/// [`CellSim::execute`]'s guard never refuse an admitted trajectory.
+pub fn check_admission(sim: &CellSim, admission: &Admission) -> Result<(), SetupError> {
+    let l = admission.limits();
+    for arm in &sim.layout().arms {
+        for (joint, &(model_min, model_max)) in arm.limits.iter().enumerate() {
+            let (Some(&lo), Some(&hi)) = (l.lower.get(joint), l.upper.get(joint)) else {
+                continue;
+            };
+            if lo < model_min - 1e-9 || hi > model_max + 1e-9 {
+                return Err(SetupError::AdmissionBeyondModel {
+                    arm: arm.name.clone(),
+                    joint,
+                    admitted_min: lo,
+                    admitted_max: hi,
+                    model_min,
+                    model_max,
+                });
+            }
+        }
+    }
+    Ok(())
 }

@@ -1,143 +1,25 @@
 //! The pure translator between bus messages and the simulated cell (no I/O).
 //!
-//! * [`trajectory`]: a `joint_trajectory_t` from `ARM_TRAJECTORY_<ARM>` →
-//!   an [`ArmTrajectory`] and its start on the bridge clock, or a [`Refusal`]
-//!   saying why not (wrong arm, joint count, sizes, NaN/inf, times, velocity
-//!   limits, start time). Position limits and the start-near-measured check are
-//!   [`CellSim::execute`]'s; its errors become refusals the same way.
+//! Trajectories are not translated here: `ARM_TRAJECTORY_<ARM>` goes through
+//! the admission check both bridges share ([`tma_wire::Admission`], called by
+//! [`super::SimBridge::on_trajectory`]), whose curve becomes the
+//! [`crate::physics::ArmTrajectory`] the cell executes.
+//!
 //! * [`gripper`]: a `gripper_command_t` → open or close.
 //! * [`arm_status`], [`gripper_status`], [`cell_state`]: the cell → status messages.
 //!
 //! Nothing here panics on bus input: every index is checked.
 
 use tma_lcmtypes::tma::{
-    ArmStatus, CellState, Contact, GripperCommand as GripperMsg, GripperStatus, JointTrajectory,
-    PieceState, Pose,
+    ArmStatus, CellState, Contact, GripperCommand as GripperMsg, GripperStatus, PieceState, Pose,
 };
 
-use crate::physics::{ArmTrajectory, CellContact, CellSim, ContactKind, GripperCommand};
+use crate::physics::{CellContact, CellSim, ContactKind, GripperCommand};
 
-/// Why a trajectory or command is not executed; the text goes to `message`.
+/// Why a gripper command is not executed; the text goes to `GRIPPER_STATUS.message`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
 pub struct Refusal(pub String);
-
-/// A trajectory admitted by [`trajectory`]: what to hand to [`CellSim::execute`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct Admitted {
-    /// The motion.
-    pub trajectory: ArmTrajectory,
-    /// When its time 0 is, on the bridge clock (simulated time), s.
-    pub start_time: f64,
-    /// How late `start_utime` was (s, 0 when on time or 0 = now): a start in the
-    /// past begins now, whole, rather than mid-way.
-    pub late_s: f64,
-}
-
-/// Limits the translator checks beyond the model's position limits.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TrajectoryLimits {
-    /// Joints of the arm.
-    pub dof: usize,
-    /// Largest |velocity| of each joint at the samples, rad/s (empty: unchecked).
-    pub max_velocity: Vec<f64>,
-    /// How far ahead of the bridge clock `start_utime` may be, s.
-    pub max_ahead_s: f64,
-}
-
-/// Checks a trajectory message for `arm` at bridge time `now` (s) and turns it into an [`Admitted`].
-///
-/// `start_utime` is on the bridge clock (µs of simulated time, the clock of
-/// `ARM_STATUS.bridge_time_s`); 0 means now.
-pub fn trajectory(
-    msg: &JointTrajectory,
-    arm: &str,
-    limits: &TrajectoryLimits,
-    now: f64,
-) -> Result<Admitted, Refusal> {
-    let bad = |s: String| Err(Refusal(s));
-    if msg.arm != arm {
-        return bad(format!("arm {:?} on the channel of {arm:?}", msg.arm));
-    }
-    let (n, dof) = (msg.num_points, msg.num_joints);
-    if n < 1 {
-        return bad(format!("{n} points; a trajectory needs at least one"));
-    }
-    if dof != limits.dof as i32 {
-        return bad(format!("{dof} joints; the {arm} arm has {}", limits.dof));
-    }
-    let n = n as usize;
-    if msg.time_s.len() != n || msg.position.len() != n || msg.velocity.len() != n {
-        return bad(format!(
-            "inconsistent sizes: num_points {n}, {} times, {} position rows, {} velocity rows",
-            msg.time_s.len(),
-            msg.position.len(),
-            msg.velocity.len()
-        ));
-    }
-    for (i, (p, v)) in msg.position.iter().zip(&msg.velocity).enumerate() {
-        if p.len() != limits.dof || v.len() != limits.dof {
-            return bad(format!(
-                "inconsistent sizes: point {i} has {} positions and {} velocities, num_joints {dof}",
-                p.len(),
-                v.len()
-            ));
-        }
-        if !msg.time_s[i].is_finite() || p.iter().chain(v).any(|x| !x.is_finite()) {
-            return bad(format!("point {i} is not finite (NaN or infinite)"));
-        }
-        if i > 0 && msg.time_s[i] <= msg.time_s[i - 1] {
-            return bad(format!(
-                "point {i}: time {} s is not after {} s",
-                msg.time_s[i],
-                msg.time_s[i - 1]
-            ));
-        }
-        for (j, (&qd, &max)) in v.iter().zip(&limits.max_velocity).enumerate() {
-            if qd.abs() > max * 1.01 {
-                return bad(format!(
-                    "point {i}: joint {j} velocity {qd:.3} rad/s beyond the limit {max:.3} rad/s"
-                ));
-            }
-        }
-    }
-    if msg.time_s[0] < 0.0 {
-        return bad(format!(
-            "first point at {} s, before the start",
-            msg.time_s[0]
-        ));
-    }
-    let (start_time, late_s) = if msg.start_utime == 0 {
-        (now, 0.0)
-    } else {
-        let t = msg.start_utime as f64 * 1e-6;
-        if t - now > limits.max_ahead_s {
-            return bad(format!(
-                "start_utime {} is {:.1} s ahead of the bridge clock ({now:.3} s), more than {} s; \
-                 start_utime is on the bridge clock (ARM_STATUS.bridge_time_s, simulated time), not the wall clock",
-                msg.start_utime,
-                t - now,
-                limits.max_ahead_s
-            ));
-        }
-        if t < now {
-            (now, now - t)
-        } else {
-            (t, 0.0)
-        }
-    };
-    let trajectory = ArmTrajectory::new(
-        msg.time_s.clone(),
-        msg.position.clone(),
-        msg.velocity.clone(),
-    )
-    .map_err(|e| Refusal(e.to_string()))?;
-    Ok(Admitted {
-        trajectory,
-        start_time,
-        late_s,
-    })
-}
 
 /// A gripper command for `arm` → open or close. `MOVE` closes at a target
 /// position of 0.5 or more and opens below (the simulated gripper has two states).

@@ -10,7 +10,10 @@
 //! it never servos towards zero. A trajectory runs from its start time; before
 //! it the arm holds the trajectory's first position (which
 //! [`CellSim::execute`] has checked is near the measured one), after it the
-//! last. Steady-state stepping allocates nothing.
+//! last. A braking stop ([`CellSim::brake`], [`super::Braking`]) ends a
+//! trajectory as the hardware bridge's holds do: the setpoint decelerates
+//! from its current velocity at the acceleration limits and then holds where
+//! it came to rest. Steady-state stepping allocates nothing.
 //!
 //! Pieces resting on the table sleep until something touches them
 //! ([`super::resting`]): held still without their table contacts, which would
@@ -23,11 +26,12 @@
 
 use std::path::Path;
 
+use super::braking::Braking;
 use super::contacts::{collect, CellContact};
 use super::layout::{ArmSpec, CellLayout};
 use super::resting::RestingPieces;
 use super::servo::{joint_ctrl, position_feedforward, Drive, ServoGains};
-use super::status::{ArmStatus, GripperCommand, TrajectoryProgress};
+use super::status::{GripperCommand, TrajectoryProgress};
 use super::{ArmTrajectory, PhysicsError, Setpoint};
 use crate::mujoco::{Data, Model};
 
@@ -35,6 +39,11 @@ mod io;
 
 /// `mjSOL_PGS`.
 const PGS: i32 = 0;
+
+/// How far beyond a model joint range [`CellSim::execute`] lets a sample be,
+/// rad: rounding only, so the guard is never stricter than an admission
+/// whose range lies within the model's (`bridge::setup::check_admission`).
+pub const LIMIT_SLACK_RAD: f64 = 1e-6;
 
 /// Tuning of the simulated cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,14 +84,42 @@ struct Running {
 }
 
 struct ArmRuntime {
-    /// Held when no trajectory runs.
+    /// Held when no trajectory runs and no braking stop is under way.
     hold: Vec<f64>,
     running: Option<Running>,
+    /// A braking stop under way (never together with `running`).
+    braking: Option<Braking>,
     gripper: GripperCommand,
     /// `(piece, equality)` held by a weld.
     holding: Option<(usize, usize)>,
     /// Setpoints of the last step (scratch, one per joint).
     setpoint: Vec<Setpoint>,
+}
+
+impl ArmRuntime {
+    /// The setpoint at simulated time `t` into `out`: the running
+    /// trajectory's, the braking stop's, or the hold. Allocates nothing.
+    fn setpoint_at(&self, t: f64, out: &mut [Setpoint]) {
+        match (&self.running, &self.braking) {
+            (Some(r), _) => r.trajectory.sample_into(t - r.start_time, out),
+            (None, Some(b)) => b.sample_into(t, out),
+            (None, None) => {
+                for (s, &h) in out.iter_mut().zip(&self.hold) {
+                    *s = Setpoint {
+                        q: h,
+                        qd: 0.0,
+                        qdd: 0.0,
+                    };
+                }
+            }
+        }
+    }
+
+    /// Drops the trajectory and any braking stop (the hold is set by the caller).
+    fn stop_motion(&mut self) {
+        self.running = None;
+        self.braking = None;
+    }
 }
 
 /// The simulated cell (see the module doc).
@@ -124,6 +161,7 @@ impl CellSim {
             .map(|a| ArmRuntime {
                 hold: a.qpos.iter().map(|&i| data.qpos()[i]).collect(),
                 running: None,
+                braking: None,
                 gripper: GripperCommand::Open,
                 holding: None,
                 setpoint: vec![Setpoint::default(); a.joints.len()],
@@ -217,7 +255,7 @@ impl CellSim {
             for (h, &i) in rt.hold.iter_mut().zip(&self.layout.arms[k].qpos) {
                 *h = self.data.qpos()[i];
             }
-            rt.running = None;
+            rt.stop_motion();
             rt.holding = None;
             rt.gripper = GripperCommand::Open;
             self.apply_fingers(k);
@@ -236,7 +274,7 @@ impl CellSim {
         }
         let rt = &mut self.arms[arm];
         rt.hold.copy_from_slice(q);
-        rt.running = None;
+        rt.stop_motion();
         self.model.forward(&mut self.data)?;
         Ok(())
     }
@@ -297,8 +335,10 @@ impl CellSim {
     /// Starts tracking `trajectory` on `arm`, its time 0 at simulated time `start_time`.
     ///
     /// Refused (the arm keeps what it was doing) when the joint count differs,
-    /// a sample breaks a joint limit, or the first sample is more than
-    /// `start_tolerance_rad` from the measured position.
+    /// a sample breaks a joint limit of the model (by more than
+    /// [`LIMIT_SLACK_RAD`]), or the first sample is more than
+    /// `start_tolerance_rad` from the measured position. A library guard: the
+    /// bridge admits trajectories with `tma_wire`'s stricter check first.
     pub fn execute(
         &mut self,
         arm: usize,
@@ -325,7 +365,7 @@ impl CellSim {
             for (j, (&v, &(min, max))) in
                 trajectory.position_row(s).iter().zip(&l.limits).enumerate()
             {
-                if v < min || v > max {
+                if v < min - LIMIT_SLACK_RAD || v > max + LIMIT_SLACK_RAD {
                     return Err(PhysicsError::OutOfLimit {
                         arm: name(),
                         joint: j,
@@ -352,7 +392,9 @@ impl CellSim {
                 tolerance: self.options.start_tolerance_rad,
             });
         }
-        self.arms[arm].running = Some(Running {
+        let rt = &mut self.arms[arm];
+        rt.braking = None;
+        rt.running = Some(Running {
             trajectory,
             start_time,
             id,
@@ -439,18 +481,14 @@ impl CellSim {
         let t = self.data.time();
         let madr = self.model.dof_Madr();
         for (rt, l) in self.arms.iter_mut().zip(&self.layout.arms) {
-            match &rt.running {
-                Some(r) => r.trajectory.sample_into(t - r.start_time, &mut rt.setpoint),
-                None => {
-                    for (s, &h) in rt.setpoint.iter_mut().zip(&rt.hold) {
-                        *s = Setpoint {
-                            q: h,
-                            qd: 0.0,
-                            qdd: 0.0,
-                        };
-                    }
-                }
+            if let Some(b) = rt.braking.as_ref().filter(|b| t >= b.end_time()) {
+                b.rest_into(&mut rt.hold);
+                rt.braking = None;
             }
+            // Taken out and put back (moves, no allocation) to sample into it.
+            let mut setpoint = std::mem::take(&mut rt.setpoint);
+            rt.setpoint_at(t, &mut setpoint);
+            rt.setpoint = setpoint;
             for i in 0..l.joints.len() {
                 let dof = l.dofs[i];
                 let inertia = madr
@@ -545,30 +583,5 @@ impl CellSim {
     /// The piece an arm holds, if any.
     pub fn holding(&self, arm: usize) -> Option<usize> {
         self.arms.get(arm)?.holding.map(|h| h.0)
-    }
-
-    /// Everything the cell reports about an arm (allocates its vectors).
-    pub fn arm_status(&self, arm: usize) -> Result<ArmStatus, PhysicsError> {
-        self.arm_checked(arm)?;
-        let l = &self.layout.arms[arm];
-        let rt = &self.arms[arm];
-        let q_setpoint = match &rt.running {
-            Some(r) => {
-                let mut s = vec![Setpoint::default(); l.joints.len()];
-                r.trajectory
-                    .sample_into(self.data.time() - r.start_time, &mut s);
-                s.iter().map(|s| s.q).collect()
-            }
-            None => rt.hold.clone(),
-        };
-        Ok(ArmStatus {
-            time: self.data.time(),
-            q: l.qpos.iter().map(|&i| self.data.qpos()[i]).collect(),
-            qd: l.dofs.iter().map(|&i| self.data.qvel()[i]).collect(),
-            q_setpoint,
-            trajectory: self.progress(arm),
-            gripper: rt.gripper,
-            holding: self.holding(arm),
-        })
     }
 }

@@ -72,4 +72,14 @@ pub enum PhysicsError {
         /// The allowed gap, rad.
         tolerance: f64,
     },
+    /// An acceleration limit for a braking stop is not positive and finite.
+    #[error(
+        "acceleration limit {value} of joint {joint}: expected a positive, finite value (rad/s²)"
+    )]
+    BadLimit {
+        /// Index of the joint.
+        joint: usize,
+        /// The limit given.
+        value: f64,
+    },
 }

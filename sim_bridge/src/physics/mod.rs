@@ -2,11 +2,13 @@
 //!
 //! Entry point: [`CellSim`] — load the generated MJCF with an [`ArmSpec`] per
 //! arm, then [`CellSim::execute`] joint trajectories ([`ArmTrajectory`]),
-//! [`CellSim::gripper`] open/close (a grasp switches a weld on in place),
+//! [`CellSim::brake`] a braking stop ([`Braking`]), [`CellSim::gripper`]
+//! open/close (a grasp switches a weld on in place),
 //! [`CellSim::run_until`] a simulated time, and read [`CellSim::arm_status`],
 //! [`CellSim::piece_pose`] and [`CellSim::contacts`] (classified,
 //! [`ContactKind`]). What the model must contain is in [`layout`].
 
+pub mod braking;
 pub mod cell_sim;
 pub mod contacts;
 pub mod error;
@@ -16,6 +18,7 @@ pub mod servo;
 pub mod status;
 pub mod trajectory;
 
+pub use braking::Braking;
 pub use cell_sim::{CellSim, SimOptions};
 pub use contacts::{CellContact, ContactKind};
 pub use error::PhysicsError;

@@ -1,10 +1,13 @@
 //! What the bridge reads from and writes to a [`CellSim`] beyond trajectories:
-//! velocities, setpoints, torques, fingers, fixed position setpoints (a driver's
-//! command) and holding where the arm is.
+//! an arm's status, velocities, setpoints, torques, fingers, fixed position
+//! setpoints (a driver's command), braking stops and holding where it is.
 
-use super::super::status::GripperCommand;
-use super::super::{PhysicsError, Setpoint};
+use super::super::status::{ArmStatus, GripperCommand};
+use super::super::{Braking, PhysicsError, Setpoint};
 use super::CellSim;
+
+/// Joints of the largest arm whose setpoint is read without allocating.
+const MAX_DOF: usize = 16;
 
 impl CellSim {
     /// Measured joint velocities of an arm into `out` (no allocation).
@@ -16,25 +19,34 @@ impl CellSim {
         Ok(())
     }
 
+    /// Everything the cell reports about an arm (allocates its vectors).
+    pub fn arm_status(&self, arm: usize) -> Result<ArmStatus, PhysicsError> {
+        self.arm_checked(arm)?;
+        let l = &self.layout.arms[arm];
+        let rt = &self.arms[arm];
+        let mut s = vec![Setpoint::default(); l.joints.len()];
+        rt.setpoint_at(self.data.time(), &mut s);
+        let q_setpoint = s.iter().map(|s| s.q).collect();
+        Ok(ArmStatus {
+            time: self.data.time(),
+            q: l.qpos.iter().map(|&i| self.data.qpos()[i]).collect(),
+            qd: l.dofs.iter().map(|&i| self.data.qvel()[i]).collect(),
+            q_setpoint,
+            trajectory: self.progress(arm),
+            gripper: rt.gripper,
+            holding: self.holding(arm),
+        })
+    }
+
     /// The servo's current position setpoint of an arm into `out` (no allocation).
     pub fn arm_setpoint_into(&self, arm: usize, out: &mut [f64]) -> Result<(), PhysicsError> {
         self.arm_checked(arm)?;
         let rt = &self.arms[arm];
-        match &rt.running {
-            Some(r) => {
-                let mut sp = [Setpoint::default(); 16];
-                let n = rt.hold.len().min(16);
-                r.trajectory
-                    .sample_into(self.data.time() - r.start_time, &mut sp[..n]);
-                for (o, s) in out.iter_mut().zip(&sp[..n]) {
-                    *o = s.q;
-                }
-            }
-            None => {
-                for (o, &h) in out.iter_mut().zip(&rt.hold) {
-                    *o = h;
-                }
-            }
+        let mut sp = [Setpoint::default(); MAX_DOF];
+        let n = rt.hold.len().min(MAX_DOF);
+        rt.setpoint_at(self.data.time(), &mut sp[..n]);
+        for (o, s) in out.iter_mut().zip(&sp[..n]) {
+            *o = s.q;
         }
         Ok(())
     }
@@ -75,7 +87,7 @@ impl CellSim {
         }
         let rt = &mut self.arms[arm];
         rt.hold.copy_from_slice(q);
-        rt.running = None;
+        rt.stop_motion();
         Ok(())
     }
 
@@ -86,8 +98,36 @@ impl CellSim {
         for (h, &i) in rt.hold.iter_mut().zip(&self.layout.arms[arm].qpos) {
             *h = self.data.qpos()[i];
         }
-        rt.running = None;
+        rt.stop_motion();
         Ok(())
+    }
+
+    /// Ends an arm's trajectory with a braking stop ([`Braking`]): from the
+    /// setpoint the next step would use (position and velocity of the running
+    /// trajectory, or of a braking stop already under way), every joint
+    /// decelerates at `accel[j]` (rad/s², the URDF's acceleration limits) to
+    /// rest and then holds there. No setpoint jump; an arm at rest holds its
+    /// setpoint. Refused when the length differs or a limit is not positive.
+    pub fn brake(&mut self, arm: usize, accel: &[f64]) -> Result<(), PhysicsError> {
+        self.joint_count_checked(arm, accel.len())?;
+        let t = self.data.time();
+        let rt = &mut self.arms[arm];
+        let mut from = vec![Setpoint::default(); rt.hold.len()];
+        rt.setpoint_at(t, &mut from);
+        let braking = Braking::new(t, &from, accel)?;
+        rt.stop_motion();
+        if braking.end_time() > t {
+            rt.braking = Some(braking);
+        } else {
+            braking.rest_into(&mut rt.hold);
+        }
+        Ok(())
+    }
+
+    /// When an arm's braking stop comes to rest (simulated time, s); `None`
+    /// when none is under way.
+    pub fn braking_until(&self, arm: usize) -> Option<f64> {
+        self.arms.get(arm)?.braking.as_ref().map(Braking::end_time)
     }
 
     /// Finger openings of an arm's gripper into `out` (one per finger actuator):
