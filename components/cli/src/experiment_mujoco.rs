@@ -106,8 +106,11 @@ impl InProcess {
     fn build(models: &Path, scenario: &Scenario) -> Result<Self, String> {
         let (cell, sim, pieces) =
             bridge::build(models, scenario).map_err(|e| format!("MuJoCo set-up: {e}"))?;
+        // The bridges' shared admission with its defaults, as on the bus.
+        let admission = setup::admission(&cell, tma_wire::AdmissionConfig::default())
+            .map_err(|e| format!("admission: {e}"))?;
         let options = BridgeOptions {
-            max_velocity: setup::velocity_limits(&cell),
+            admission,
             ..BridgeOptions::default()
         };
         let names = cell.arms.iter().map(|a| a.name.as_str());

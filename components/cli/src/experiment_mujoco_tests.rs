@@ -155,7 +155,7 @@ fn a_plan_the_bridge_refuses_is_a_row_naming_the_refusal() {
     let why = m.error.clone().unwrap_or_default();
     assert!(
         why.contains(&format!("refused the trajectory of arm {arm}"))
-            && why.contains("beyond the limit"),
+            && why.contains("breaks the velocity limit"),
         "{why}"
     );
     assert!(m.executed_s.is_nan() && m.pieces_placed == 0, "{m:?}");

@@ -6,7 +6,10 @@
 //! one file serves the simulated and the real cell. Each child gets the URL
 //! as `--lcm-url` and `LCM_DEFAULT_URL`; its output lines are prefixed with its
 //! name. A child that dies is reported and, with `restart = true`, restarted
-//! (at most `max_restarts` times).
+//! (at most `max_restarts` times). A process with `ready = true` (a bridge)
+//! counts as up only once its heartbeat says `ready`
+//! ([`tma_wire::readiness`]): `tma run` waits for it before it sends a task,
+//! `tma launch` prints when the cell is ready ([`crate::cell_ready`]).
 
 use serde::Deserialize;
 use std::io::{BufRead, BufReader};
@@ -51,6 +54,10 @@ pub struct ProcessSpec {
     /// At most this many restarts.
     #[serde(default = "default_max_restarts")]
     pub max_restarts: u32,
+    /// Wait for its heartbeat to say `ready` (it takes trajectories) before
+    /// the cell counts as ready: set on the bridges.
+    #[serde(default)]
+    pub ready: bool,
 }
 
 fn default_max_restarts() -> u32 {
@@ -339,6 +346,14 @@ mod tests {
                 .collect::<Vec<_>>()
         };
         assert_eq!(planners(&sim), planners(&hw));
+        // Only the bridges are waited for until they say `ready`.
+        let ready: Vec<_> = f
+            .processes
+            .iter()
+            .filter(|p| p.ready)
+            .map(|p| p.name.as_str())
+            .collect();
+        assert_eq!(ready, ["sim-bridge", "hw-bridge"]);
     }
 
     #[test]
@@ -368,6 +383,7 @@ mod tests {
             bridge: None,
             restart: true,
             max_restarts: 2,
+            ready: false,
         };
         let mut l = Launch::start(vec![spec], "memq://").unwrap();
         let mut dead = Vec::new();
@@ -390,6 +406,7 @@ mod tests {
             bridge: None,
             restart: false,
             max_restarts: 0,
+            ready: false,
         };
         let mut l = Launch::start(vec![spec], "memq://").unwrap();
         assert_eq!(l.running(), vec!["sleeper".to_string()]);

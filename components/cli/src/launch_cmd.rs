@@ -1,10 +1,15 @@
-//! `tma launch FILE [--bridge sim|hw]`: run a cell until Ctrl-C.
+//! `tma launch FILE [--bridge sim|hw]`: run a cell until Ctrl-C, saying
+//! when it is ready (every process alive, every `ready = true` bridge
+//! `ready` in its `TMA_HEARTBEAT`), and when it stops and starts being so.
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
+use tma_cli::cell_ready::{blockers, Beats, CellReadiness};
 use tma_cli::launch::{Launch, LaunchFile};
+use tma_lcmtypes::{channels, tma};
 
 /// Flags of `tma launch`.
 #[derive(clap::Args)]
@@ -36,14 +41,44 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         signal_hook::flag::register(sig, stop.clone())?;
     }
-    let mut launch = Launch::start(file.selected(&bridge), &url)?;
+    let specs = file.selected(&bridge);
+    let expect: Vec<String> = specs.iter().map(|p| p.name.clone()).collect();
+    let ready: Vec<String> = specs
+        .iter()
+        .filter(|p| p.ready)
+        .map(|p| p.name.clone())
+        .collect();
+    let mut lcm = tma_bus::Lcm::new(&url)?;
+    let heartbeats = lcm.inbox::<tma::Heartbeat>(channels::HEARTBEAT)?.1;
+    let mut launch = Launch::start(specs, &url)?;
     tracing::info!(%url, %bridge, "cell launched; Ctrl-C stops it");
+    let mut beats: Beats = HashMap::new();
+    let mut cell = CellReadiness::new();
     while !stop.load(Ordering::Relaxed) {
         launch.supervise();
-        if launch.running().is_empty() {
+        let running = launch.running();
+        if running.is_empty() {
             anyhow::bail!("every process has exited");
         }
-        std::thread::sleep(Duration::from_millis(100));
+        lcm.handle_timeout(Duration::from_millis(100))?;
+        for h in heartbeats.try_iter() {
+            beats.insert(h.msg.name.clone(), (Instant::now(), h.msg.state));
+        }
+        // A process that is not running is named as such, not by its last beat.
+        let gone: Vec<&String> = expect.iter().filter(|n| !running.contains(n)).collect();
+        let mut why: Vec<String> = gone.iter().map(|n| format!("{n} (not running)")).collect();
+        why.extend(
+            blockers(&expect, &ready, &beats, Instant::now())
+                .into_iter()
+                .filter(|b| !gone.iter().any(|n| b.starts_with(&format!("{n} (")))),
+        );
+        if let Some(line) = cell.update(&why, &ready) {
+            if cell.is_ready() {
+                tracing::info!("{line}");
+            } else {
+                tracing::warn!("{line}");
+            }
+        }
     }
     tracing::info!("stopping the cell");
     launch.stop(Duration::from_secs(5));

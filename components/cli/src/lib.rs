@@ -2,6 +2,7 @@
 #![warn(missing_docs)]
 
 pub mod cell_judge;
+pub mod cell_ready;
 pub mod experiment;
 pub mod experiment_figures;
 pub mod experiment_mujoco;

@@ -55,7 +55,7 @@ pub struct Args {
     /// Seconds the task may take from the request to done
     #[arg(long, default_value_t = 600.0)]
     timeout_s: f64,
-    /// Seconds the processes may take to come up
+    /// Seconds the processes may take to come up: every one alive, every `ready = true` one (the bridges) ready
     #[arg(long, default_value_t = 60.0)]
     ready_timeout_s: f64,
     /// Use a cell already running on the URL (`tma launch`) instead of launching one
@@ -118,6 +118,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let specs = file.selected(&bridge);
     let expect: Vec<String> = specs.iter().map(|p| p.name.clone()).collect();
+    let ready: Vec<String> = specs
+        .iter()
+        .filter(|p| p.ready)
+        .map(|p| p.name.clone())
+        .collect();
     let scenario_file =
         std::env::temp_dir().join(format!("tma-run-{}-{request_id}.json", std::process::id()));
     let launch = if args.attach {
@@ -131,6 +136,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let config = RunConfig {
         launch,
         expect,
+        ready,
         url,
         sim: bridge == "sim",
         ready_timeout,

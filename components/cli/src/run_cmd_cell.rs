@@ -1,10 +1,12 @@
 //! `tma run`'s driver: launch the cell (or attach to one), wait until every
-//! process is alive, send the task, follow it to the end and stop what it
-//! started.
+//! process is alive and every bridge says `ready` in its heartbeat
+//! ([`crate::cell_ready`]), send the task, follow it to the end and stop what
+//! it started.
 //!
 //! A peer that dies or falls silent, a task that does not finish in time and
 //! Ctrl-C all end the run with a [`Report`] saying so, never a hang.
 
+use crate::cell_ready::{alive, blockers, Beats};
 use crate::launch::{Launch, LaunchError, ProcessSpec};
 use crate::run_cmd_report::Report;
 use crate::run_cmd_watch::{Outcome, Watch};
@@ -19,8 +21,7 @@ use tma_lcmtypes::tma::{
     CellState, Heartbeat, Sequence, SequenceFeedback, TaskRequest, TaskStatus,
 };
 
-/// A process whose last heartbeat is older than this is taken for dead.
-pub const HEARTBEAT_SILENCE: Duration = Duration::from_secs(5);
+pub use crate::cell_ready::HEARTBEAT_SILENCE;
 /// After `STATE_DONE`, how long pieces may settle before placement is judged.
 pub const SETTLE: Duration = Duration::from_millis(600);
 
@@ -30,6 +31,9 @@ pub struct RunConfig {
     pub launch: Vec<ProcessSpec>,
     /// Names whose heartbeats must be there (the launch file's processes).
     pub expect: Vec<String>,
+    /// Names whose heartbeats must say `ready` before the task is sent (the
+    /// launch file's `ready = true` processes: the bridges).
+    pub ready: Vec<String>,
     /// The bus.
     pub url: String,
     /// Whether a sim bridge publishes `CELL_STATE` (pieces and contacts).
@@ -104,11 +108,6 @@ struct Inboxes {
     cell: Receiver<Received<CellState>>,
 }
 
-/// A heartbeat state of a process that works.
-fn alive(state: &str) -> bool {
-    !matches!(state, "starting" | "stopping" | "stopped")
-}
-
 /// Runs one task. `progress` gets a line per event; `stop` ends the run
 /// (Ctrl-C). Returns the report, whose `state` says how it ended.
 pub fn run(
@@ -137,13 +136,14 @@ pub fn run(
         ));
         Some(Launch::start(config.launch.clone(), &config.url)?)
     };
-    let mut beats: HashMap<String, (Instant, String)> = HashMap::new();
+    let mut beats: Beats = HashMap::new();
     let end = |state: &str, error: String, watch: &Watch| {
         Ok(watch.report(state, Some(error), started.elapsed().as_secs_f64()))
     };
 
-    // Every process alive, and the pieces where the task says.
+    // Every process alive, every bridge ready, the pieces where the task says.
     let deadline = Instant::now() + config.ready_timeout;
+    let mut said: HashMap<String, String> = HashMap::new();
     loop {
         lcm.handle_timeout(Duration::from_millis(50))?;
         drain_heartbeats(&ib, &mut beats);
@@ -153,27 +153,23 @@ pub fn run(
         if let Some((state, why)) = stopped_or_dead(stop, launch.as_mut(), "while starting") {
             return end(state, why, &watch);
         }
-        let missing: Vec<&str> = config
-            .expect
-            .iter()
-            .filter(|n| !beats.get(*n).is_some_and(|(_, s)| alive(s)))
-            .map(String::as_str)
-            .collect();
-        let cell_missing = config.sim && watch.cell_state().is_none();
-        if missing.is_empty() && !cell_missing {
+        let mut what = blockers(&config.expect, &config.ready, &beats, Instant::now());
+        // A bridge alive but not ready yet: say so once per reason.
+        for n in &config.ready {
+            if let Some((_, s)) = beats.get(n).filter(|(_, s)| alive(s)) {
+                if !tma_wire::readiness::is_ready(s) && said.get(n) != Some(s) {
+                    progress(&format!("waiting for {n}: {s}"));
+                }
+                said.insert(n.clone(), s.clone());
+            }
+        }
+        if config.sim && watch.cell_state().is_none() {
+            what.push("CELL_STATE from the sim bridge".into());
+        }
+        if what.is_empty() {
             break;
         }
         if Instant::now() >= deadline {
-            let mut what: Vec<String> = missing
-                .iter()
-                .map(|n| match beats.get(*n) {
-                    Some((_, s)) => format!("{n} (still {s:?})"),
-                    None => format!("{n} (no heartbeat)"),
-                })
-                .collect();
-            if cell_missing {
-                what.push("CELL_STATE from the sim bridge".into());
-            }
             return end(
                 "not_ready",
                 format!(
@@ -185,6 +181,12 @@ pub fn run(
                 &watch,
             );
         }
+    }
+    if !config.ready.is_empty() {
+        progress(&format!(
+            "every bridge is ready: {}",
+            config.ready.join(", ")
+        ));
     }
     if let Some(c) = watch.cell_state() {
         if let Err(e) = watch.check_start(c) {
@@ -302,7 +304,7 @@ fn stopped_or_dead(
     })
 }
 
-fn drain_heartbeats(ib: &Inboxes, beats: &mut HashMap<String, (Instant, String)>) {
+fn drain_heartbeats(ib: &Inboxes, beats: &mut Beats) {
     for h in ib.heartbeat.try_iter() {
         beats.insert(h.msg.name.clone(), (Instant::now(), h.msg.state.clone()));
     }
@@ -320,6 +322,7 @@ mod tests {
             bridge: None,
             restart: false,
             max_restarts: 0,
+            ready: false,
         }
     }
 
@@ -354,11 +357,133 @@ mod tests {
         assert_eq!(out[1].args, ["--arm", "left", "--log", "debug"]);
     }
 
+    /// A udpm URL of this test's own (random group and port).
+    fn unique_url(salt: u64) -> String {
+        let x = (tma_bus::runtime::now_utime() as u64
+            ^ (u64::from(std::process::id()) << 20)
+            ^ (salt << 40)) as u32;
+        format!(
+            "udpm://239.255.{}.{}:{}?ttl=0",
+            (x >> 8) & 0xff,
+            (x & 0xfe) | 1,
+            20000 + (x >> 16) % 30000
+        )
+    }
+
+    /// A process `name` on `url` whose heartbeat says `waiting: x` and, from
+    /// `ready_after` on, `ready`; every 50 ms until `stop`.
+    fn fake_bridge(
+        url: &str,
+        name: &str,
+        ready_after: Option<Duration>,
+        stop: std::sync::Arc<AtomicBool>,
+    ) -> std::thread::JoinHandle<()> {
+        let lcm = Lcm::new(url).expect("udpm needs a multicast route");
+        let name = name.to_string();
+        std::thread::spawn(move || {
+            let t0 = Instant::now();
+            while !stop.load(Ordering::Relaxed) {
+                let ready = ready_after.is_some_and(|d| t0.elapsed() >= d);
+                let hb = Heartbeat {
+                    name: name.clone(),
+                    state: if ready {
+                        tma_wire::readiness::READY.into()
+                    } else {
+                        tma_wire::readiness::waiting("x")
+                    },
+                    ..Default::default()
+                };
+                let _ = lcm.publish(channels::HEARTBEAT, &hb);
+                std::thread::sleep(Duration::from_millis(50));
+            }
+        })
+    }
+
+    fn bridge_config(url: String, ready_timeout: Duration) -> RunConfig {
+        RunConfig {
+            launch: Vec::new(),
+            expect: vec!["fake-bridge".into()],
+            ready: vec!["fake-bridge".into()],
+            url,
+            sim: false,
+            ready_timeout,
+            timeout: Duration::from_millis(300),
+        }
+    }
+
+    #[test]
+    fn a_bridge_that_stays_waiting_ends_not_ready_with_its_reason() {
+        let config = bridge_config(unique_url(1), Duration::from_millis(800));
+        let stop = std::sync::Arc::new(AtomicBool::new(false));
+        let fake = fake_bridge(&config.url, "fake-bridge", None, stop.clone());
+        let req = TaskRequest {
+            request_id: 4,
+            ..Default::default()
+        };
+        let mut lines = Vec::new();
+        let t = Instant::now();
+        let watch = Watch::new(req.clone(), Vec::new());
+        let r = run(&config, req, watch, &AtomicBool::new(false), &mut |l| {
+            lines.push(l.to_string())
+        })
+        .unwrap();
+        stop.store(true, Ordering::Relaxed);
+        fake.join().unwrap();
+        assert!(t.elapsed() < Duration::from_secs(3), "{:?}", t.elapsed());
+        assert_eq!(r.state, "not_ready");
+        let e = r.error.unwrap();
+        assert!(
+            e.starts_with("not ready within 1 s on udpm://")
+                && e.ends_with(": fake-bridge (waiting: x)"),
+            "{e}"
+        );
+        assert_eq!(lines, ["waiting for fake-bridge: waiting: x"]);
+    }
+
+    #[test]
+    fn the_task_goes_out_only_once_every_bridge_is_ready() {
+        let config = bridge_config(unique_url(2), Duration::from_secs(10));
+        let stop = std::sync::Arc::new(AtomicBool::new(false));
+        let ready_after = Duration::from_millis(600);
+        let fake = fake_bridge(&config.url, "fake-bridge", Some(ready_after), stop.clone());
+        let mut lcm = Lcm::new(&config.url).unwrap();
+        let (_, requests) = lcm.inbox::<TaskRequest>(channels::TASK_REQUEST).unwrap();
+        let req = TaskRequest {
+            request_id: 5,
+            ..Default::default()
+        };
+        let mut lines = Vec::new();
+        let t = Instant::now();
+        let watch = Watch::new(req.clone(), Vec::new());
+        // Nobody answers the task: the run ends in its (short) timeout.
+        let r = run(&config, req, watch, &AtomicBool::new(false), &mut |l| {
+            lines.push(format!("{:.2} {l}", t.elapsed().as_secs_f64()))
+        })
+        .unwrap();
+        stop.store(true, Ordering::Relaxed);
+        fake.join().unwrap();
+        lcm.handle_for(Duration::from_millis(100)).unwrap();
+        let sent: Vec<_> = requests.try_iter().collect();
+        assert_eq!(r.state, "timeout", "{:?}", r.error);
+        assert_eq!(sent.len(), 1);
+        assert_eq!(sent[0].msg.request_id, 5);
+        assert_eq!(lines.len(), 3, "{lines:?}");
+        assert!(lines[0].ends_with(" waiting for fake-bridge: waiting: x"));
+        assert!(lines[1].ends_with(" every bridge is ready: fake-bridge"));
+        assert!(lines[2].contains(" every process is up (fake-bridge); sending task 5"));
+        let ready_at: f64 = lines[1].split(' ').next().unwrap().parse().unwrap();
+        assert!(
+            ready_at >= ready_after.as_secs_f64(),
+            "sent at {ready_at} s, before the bridge was ready"
+        );
+    }
+
     #[test]
     fn a_missing_process_is_named_after_the_ready_timeout() {
         let config = RunConfig {
             launch: Vec::new(),
             expect: vec!["nobody-here".into()],
+            ready: Vec::new(),
             url: "memq://".into(),
             sim: true,
             ready_timeout: Duration::from_millis(300),

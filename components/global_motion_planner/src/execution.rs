@@ -2,13 +2,19 @@
 //! `ARM_STATUS_<ARM>`, publishes `TMA_EXECUTION_PLAN`, sends the
 //! [`Dispatch`] (one trajectory per arm, gripper commands as the clock
 //! reaches them), follows it with a [`Monitor`] and reports
-//! `TMA_TASK_STATUS` progress (`STATE_EXECUTING`). On a failure each arm
-//! gets a hold at its measured position before the error is returned.
+//! `TMA_TASK_STATUS` progress (`STATE_EXECUTING`). Before anything is sent
+//! the fresh statuses must say every arm's bridge is ready
+//! ([`BridgeReadiness::check`]); a bridge that is not fails the task with its
+//! reason and nothing moves. On a failure each arm gets a hold at its
+//! measured position before the error is returned. A publish that fails is
+//! logged; a trajectory or gripper command that could not be sent stops the
+//! run like any other failure.
 
 use crate::dispatch::{hold, Dispatch, Dwells};
-use crate::messages::{execution_plan, status, Progress};
+use crate::messages::{execution_plan, publish_logged, status, Progress};
 use crate::monitor::{Failure, Monitor};
 use crate::plan::ExecutionPlan;
+use crate::readiness::BridgeReadiness;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
@@ -51,6 +57,10 @@ pub struct Bridges<'a> {
     pub arm_status: &'a Receiver<Received<tma::ArmStatus>>,
     /// `GRIPPER_STATUS_<ARM>` of the plan's arms.
     pub gripper_status: &'a Receiver<Received<tma::GripperStatus>>,
+    /// `TMA_HEARTBEAT` of every process (the bridges' readiness states).
+    pub heartbeat: &'a Receiver<Received<tma::Heartbeat>>,
+    /// The latest statuses and heartbeats, kept current while executing.
+    pub readiness: &'a mut BridgeReadiness,
     /// Set when the process is asked to stop.
     pub stop: &'a AtomicBool,
 }
@@ -76,17 +86,22 @@ fn bridge_clock(
     arms: &[String],
     timeout: Duration,
 ) -> Result<Result<f64, Failure>, BusError> {
-    // Statuses queued while planning are old: drop them, then listen afresh.
+    // Statuses queued while planning are old: keep only the latest of
+    // each arm, then listen afresh.
     b.lcm.handle_pending()?;
-    while b.arm_status.try_recv().is_ok() {}
+    drain(b);
     let mut heard: Vec<Option<f64>> = vec![None; arms.len()];
     let deadline = Instant::now() + timeout;
     while heard.iter().any(Option::is_none) && Instant::now() < deadline {
         b.lcm.handle_timeout(Duration::from_millis(10))?;
+        for h in b.heartbeat.try_iter() {
+            b.readiness.on_heartbeat(&h.msg, Instant::now());
+        }
         for r in b.arm_status.try_iter() {
             if let Some(k) = arms.iter().position(|a| *a == r.msg.arm) {
                 heard[k] = Some(r.msg.bridge_time_s).filter(|t| t.is_finite());
             }
+            b.readiness.on_arm_status(r.msg, Instant::now());
         }
     }
     Ok(match heard.iter().position(Option::is_none) {
@@ -96,6 +111,38 @@ fn bridge_clock(
         }),
         None => Ok(heard.iter().flatten().fold(f64::MIN, |m, t| m.max(*t))),
     })
+}
+
+/// Every queued status and heartbeat into the readiness view.
+fn drain(b: &mut Bridges) {
+    let now = Instant::now();
+    for h in b.heartbeat.try_iter() {
+        b.readiness.on_heartbeat(&h.msg, now);
+    }
+    for r in b.arm_status.try_iter() {
+        b.readiness.on_arm_status(r.msg, now);
+    }
+}
+
+/// The latest measured position of each of `arms` that has one.
+fn measured(readiness: &BridgeReadiness, arms: &[String]) -> Vec<(String, Vec<f64>)> {
+    arms.iter()
+        .filter_map(|a| readiness.latest(a))
+        .filter(|(_, s)| !s.position.is_empty())
+        .map(|(_, s)| (s.arm.clone(), s.position.clone()))
+        .collect()
+}
+
+/// Holds every arm at its latest measured position (a trajectory that stays
+/// there, starting now), ids from `first_id`; a failed publish is logged.
+fn hold_all(b: &Bridges, positions: &[(String, Vec<f64>)], first_id: i64) {
+    for (k, (arm, q)) in positions.iter().enumerate() {
+        let _ = publish_logged(
+            b.lcm,
+            &channels::arm_trajectory(arm),
+            &hold(arm, first_id + k as i64, q),
+        );
+    }
 }
 
 /// Executes `plan` of task `request_id` (see the module docs); `base` carries
@@ -122,6 +169,14 @@ pub fn execute(
             return Ok(out);
         }
     };
+    if let Err(e) = b
+        .readiness
+        .check(&arms, Instant::now(), opts.bridge_timeout)
+    {
+        tracing::warn!(request_id, "not dispatched: {e}");
+        out.error = Some(e);
+        return Ok(out);
+    }
     let start_s = now_s + opts.lead_s;
     out.start_s = start_s;
     let first_id = now_utime();
@@ -136,12 +191,29 @@ pub fn execute(
         Instant::now(),
     );
     let opens = dispatch.command_ids(true).len();
-    b.lcm.publish(
+    let _ = publish_logged(
+        b.lcm,
         channels::EXECUTION_PLAN,
         &execution_plan(request_id, plan, (start_s * 1e6).round() as i64),
-    )?;
+    );
+    let mut unsent = None;
+    let mut sent = Vec::new();
     for (channel, m) in dispatch.trajectories() {
-        b.lcm.publish(&channel, &m)?;
+        match publish_logged(b.lcm, &channel, &m) {
+            Ok(()) => sent.push(m.arm.clone()),
+            Err(e) => {
+                unsent = Some(format!("the trajectory could not be sent: {e}"));
+                break;
+            }
+        }
+    }
+    if let Some(e) = unsent {
+        // Stop the arms that got theirs where their bridge last saw them.
+        let positions = measured(b.readiness, &sent);
+        hold_all(b, &positions, first_id + 10_000);
+        tracing::warn!(request_id, "execution stopped: {e}");
+        out.error = Some(e);
+        return Ok(out);
     }
     tracing::info!(
         request_id,
@@ -155,10 +227,14 @@ pub fn execute(
         b.lcm.handle_timeout(Duration::from_millis(2))?;
         let now = Instant::now();
         let mut failed = None;
+        for h in b.heartbeat.try_iter() {
+            b.readiness.on_heartbeat(&h.msg, now);
+        }
         for r in b.arm_status.try_iter() {
             if let Err(f) = monitor.on_status(&r.msg, now) {
                 failed.get_or_insert(f);
             }
+            b.readiness.on_arm_status(r.msg, now);
         }
         for r in b.gripper_status.try_iter() {
             if let Err(f) = monitor.on_gripper(&r.msg) {
@@ -169,8 +245,15 @@ pub fn execute(
             break Some(f.to_string());
         }
         if let Some(t) = monitor.bridge_time() {
+            let mut unsent = None;
             for (channel, cmd) in dispatch.due(t) {
-                b.lcm.publish(&channel, &cmd)?;
+                if let Err(e) = publish_logged(b.lcm, &channel, &cmd) {
+                    unsent = Some(format!("a gripper command could not be sent: {e}"));
+                    break;
+                }
+            }
+            if unsent.is_some() {
+                break unsent;
             }
             out.executed_s = (t - start_s).max(0.0);
         }
@@ -207,7 +290,8 @@ pub fn execute(
                 base.pieces_total
             );
             let fraction = 0.4 + 0.6 * (out.executed_s / plan.makespan_s().max(1e-9)).min(1.0);
-            b.lcm.publish(
+            let _ = publish_logged(
+                b.lcm,
                 channels::TASK_STATUS,
                 &status(
                     request_id,
@@ -218,17 +302,20 @@ pub fn execute(
                     &p,
                     "",
                 ),
-            )?;
+            );
         }
     };
     out.worst_tracking_rad = monitor.worst_rad;
     if let Some(e) = failure {
-        for (k, (arm, q)) in monitor.positions().into_iter().enumerate() {
-            b.lcm.publish(
-                &channels::arm_trajectory(&arm),
-                &hold(&arm, first_id + 10_000 + k as i64, &q),
-            )?;
-        }
+        // The monitor's positions, else the last status heard before dispatch.
+        let mut positions = monitor.positions();
+        let unseen: Vec<String> = arms
+            .iter()
+            .filter(|a| !positions.iter().any(|(p, _)| p == *a))
+            .cloned()
+            .collect();
+        positions.extend(measured(b.readiness, &unseen));
+        hold_all(b, &positions, first_id + 10_000);
         tracing::warn!(request_id, "execution stopped: {e}");
         out.error = Some(e);
     }

@@ -22,6 +22,9 @@
 //!   sequences planned, published and executed ([`execution`]).
 //! * [`BusPlanner`]: the motion planner processes as an [`ArmPlanner`]
 //!   (`TMA_PLAN_REQUEST_<ARM>` → `TMA_PLAN_<ARM>`), behind a [`CachedPlanner`].
+//! * [`readiness::BridgeReadiness`]: whether the bridges take trajectories
+//!   now (latest `ARM_STATUS_<ARM>`, heartbeats); a task that would move a
+//!   bridge that does not is refused at once with its reason.
 //! * [`dispatch::Dispatch`]: one trajectory per arm for its whole timeline,
 //!   same start on the bridge clock, gripper commands inside the dwells;
 //!   [`monitor::Monitor`]: silent bridge, refusal, tracking error, gripper fault.
@@ -44,6 +47,7 @@ pub mod oracle;
 pub mod parallel;
 pub mod plan;
 pub mod planner;
+pub mod readiness;
 pub mod retime;
 pub mod rounds;
 pub mod safe_point;

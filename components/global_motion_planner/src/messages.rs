@@ -1,15 +1,29 @@
 //! What the GMP process publishes, built from the library's results with no
 //! I/O: [`feedback`] (`TMA_SEQUENCE_FEEDBACK` from a [`Verdict`]),
 //! [`execution_plan`] (`TMA_EXECUTION_PLAN`) and [`status`]
-//! (`TMA_TASK_STATUS`).
+//! (`TMA_TASK_STATUS`); [`publish_logged`] sends one and logs a failure
+//! instead of ending the node.
 
 use crate::error::Result;
 use crate::plan::{ExecutionPlan, GripperAction, Strategy};
 use crate::rounds::Motion;
 use crate::verify::Verdict;
 use tma_bus::runtime::now_utime;
-use tma_lcmtypes::tma;
+use tma_bus::{BusError, Lcm};
+use tma_lcmtypes::{tma, Message};
 use tma_motion_planner::service::trajectory_to_msg;
+
+/// Publishes `msg` on `channel`; a failure is logged (channel and error) and
+/// returned, so the node goes on and the caller decides what it means.
+pub fn publish_logged<M: Message>(
+    lcm: &Lcm,
+    channel: &str,
+    msg: &M,
+) -> std::result::Result<(), BusError> {
+    lcm.publish(channel, msg).inspect_err(|e| {
+        tracing::warn!(%channel, error = %e, "publish failed; going on");
+    })
+}
 
 /// The feedback on candidate `iteration` of `request_id`: the verdict, or
 /// `error` when verification could not run.

@@ -4,19 +4,28 @@
 //! sequences, reporting in `TMA_TASK_STATUS`. Motions come from the motion
 //! planner processes ([`BusPlanner`], cached per task); bad bus input and
 //! missing peers are errors in the replies, never panics or hangs.
+//!
+//! A task that will move the arms is refused at once (`STATE_FAILED`, the
+//! bridge's reason) when the latest `ARM_STATUS_<ARM>` and heartbeats say a
+//! bridge does not take trajectories ([`BridgeReadiness`]); its later
+//! `TMA_SEQUENCE`s get the same reason. A publish that fails is logged and
+//! the node goes on; only a bus that cannot receive ends it. Everything kept
+//! per request is bounded ([`MAX_TASKS`], [`MAX_REFUSED`]).
 
 use crate::bus_planner::BusPlanner;
 use crate::cache::CachedPlanner;
 use crate::execution::{execute, Bridges, ExecOptions};
-use crate::messages::{execution_plan, feedback, feedback_error, status, Progress};
+use crate::messages::{execution_plan, feedback, feedback_error, publish_logged, status, Progress};
+use crate::readiness::BridgeReadiness;
 use crate::strategy::plan_sequence;
 use crate::summary::PlanSummary;
 use crate::tasks::{parse_task, sequence_of, TaskSpec};
 use crate::verify::verify_sequence;
 use std::collections::HashMap;
+use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 use tma_bus::runtime::Component;
-use tma_bus::{BusError, Lcm};
+use tma_bus::{BusError, Lcm, Received};
 use tma_cell::Cell;
 use tma_lcmtypes::{channels, tma};
 
@@ -31,6 +40,42 @@ pub struct NodeConfig {
 
 /// Tasks kept at most (the oldest is forgotten first).
 pub const MAX_TASKS: usize = 64;
+/// Refused requests whose reason is kept for their sequences, at most (the
+/// oldest is forgotten first).
+pub const MAX_REFUSED: usize = 256;
+
+/// Why recent requests were refused, by request id (at most
+/// [`MAX_REFUSED`], the oldest refusal forgotten first).
+#[derive(Default)]
+struct Refusals {
+    by_id: HashMap<i64, (u64, String)>,
+    next: u64,
+}
+
+impl Refusals {
+    fn insert(&mut self, id: i64, why: String) {
+        if !self.by_id.contains_key(&id) && self.by_id.len() >= MAX_REFUSED {
+            if let Some(old) = self
+                .by_id
+                .iter()
+                .min_by_key(|(_, (n, _))| *n)
+                .map(|(k, _)| *k)
+            {
+                self.by_id.remove(&old);
+            }
+        }
+        self.next += 1;
+        self.by_id.insert(id, (self.next, why));
+    }
+
+    fn get(&self, id: i64) -> Option<&str> {
+        self.by_id.get(&id).map(|(_, w)| w.as_str())
+    }
+
+    fn remove(&mut self, id: i64) {
+        self.by_id.remove(&id);
+    }
+}
 
 struct Task<'p> {
     spec: TaskSpec,
@@ -44,6 +89,45 @@ fn arms_pattern(prefix: &str, cell: &Cell) -> String {
     format!("{prefix}({})", names.join("|"))
 }
 
+/// The node's inboxes of bridge statuses and heartbeats.
+struct Listening {
+    arm_status: Receiver<Received<tma::ArmStatus>>,
+    gripper_status: Receiver<Received<tma::GripperStatus>>,
+    heartbeat: Receiver<Received<tma::Heartbeat>>,
+}
+
+impl Listening {
+    /// Takes what has come into `readiness`; gripper statuses matter only
+    /// while executing and are dropped.
+    fn drain(&self, readiness: &mut BridgeReadiness) {
+        let now = Instant::now();
+        for r in self.arm_status.try_iter() {
+            readiness.on_arm_status(r.msg, now);
+        }
+        for h in self.heartbeat.try_iter() {
+            readiness.on_heartbeat(&h.msg, now);
+        }
+        while self.gripper_status.try_recv().is_ok() {}
+    }
+}
+
+/// Whether the bridges of `arms` take trajectories now; just after start-up
+/// it first listens until each arm was heard or the bridge timeout passed.
+fn bridges_ready(
+    lcm: &mut Lcm,
+    inboxes: &Listening,
+    readiness: &mut BridgeReadiness,
+    arms: &[String],
+    timeout: Duration,
+) -> Result<Result<(), String>, BusError> {
+    inboxes.drain(readiness);
+    while readiness.may_still_hear(arms, Instant::now(), timeout) {
+        lcm.handle_timeout(Duration::from_millis(10))?;
+        inboxes.drain(readiness);
+    }
+    Ok(readiness.check(arms, Instant::now(), timeout))
+}
+
 /// Serves until the component is asked to stop.
 pub fn run(comp: &mut Component, cell: &Cell, config: &NodeConfig) -> Result<(), BusError> {
     let bus = BusPlanner::new(cell, comp.lcm.url(), config.plan_timeout)?;
@@ -52,81 +136,81 @@ pub fn run(comp: &mut Component, cell: &Cell, config: &NodeConfig) -> Result<(),
         .inbox::<tma::TaskRequest>(channels::TASK_REQUEST)?
         .1;
     let sequences = comp.lcm.inbox::<tma::Sequence>(channels::SEQUENCE)?.1;
-    let arm_status = comp
-        .lcm
-        .inbox::<tma::ArmStatus>(&arms_pattern("ARM_STATUS_", cell))?
-        .1;
-    let gripper_status = comp
-        .lcm
-        .inbox::<tma::GripperStatus>(&arms_pattern("GRIPPER_STATUS_", cell))?
-        .1;
+    let inboxes = Listening {
+        arm_status: comp
+            .lcm
+            .inbox::<tma::ArmStatus>(&arms_pattern("ARM_STATUS_", cell))?
+            .1,
+        gripper_status: comp
+            .lcm
+            .inbox::<tma::GripperStatus>(&arms_pattern("GRIPPER_STATUS_", cell))?
+            .1,
+        heartbeat: comp.lcm.inbox::<tma::Heartbeat>(channels::HEARTBEAT)?.1,
+    };
+    let arms: Vec<String> = cell.arms.iter().map(|a| a.name.clone()).collect();
+    let mut readiness = BridgeReadiness::new(&arms, Instant::now());
     let mut tasks: HashMap<i64, Task> = HashMap::new();
-    let mut refused: HashMap<i64, String> = HashMap::new();
+    let mut refused = Refusals::default();
     let stop = comp.stop_flag();
     comp.set_state("ready");
     while !comp.should_stop() {
         comp.lcm.handle_timeout(Duration::from_millis(50))?;
-        // Statuses matter only while executing; do not let them pile up.
-        while arm_status.try_recv().is_ok() || gripper_status.try_recv().is_ok() {}
+        inboxes.drain(&mut readiness);
         for r in requests.try_iter() {
             let id = r.msg.request_id;
-            match parse_task(cell, &r.msg) {
-                Ok(spec) => {
-                    tracing::info!(
-                        request_id = id,
-                        pieces = spec.pieces.len(),
-                        strategy = spec.strategy.name(),
-                        "task learned"
-                    );
-                    if tasks.len() >= MAX_TASKS {
-                        if let Some(old) =
-                            tasks.iter().min_by_key(|(_, t)| t.learned).map(|(k, _)| *k)
-                        {
-                            tasks.remove(&old);
-                        }
-                    }
-                    tasks.insert(
-                        id,
-                        Task {
-                            spec,
-                            planner: CachedPlanner::new(&bus),
-                            planning_ms: 0.0,
-                            learned: Instant::now(),
-                        },
-                    );
-                }
+            let spec = match parse_task(cell, &r.msg) {
+                Ok(spec) => spec,
                 Err(e) => {
-                    let p = Progress::default();
-                    comp.lcm.publish(
-                        channels::TASK_STATUS,
-                        &status(
-                            id,
-                            tma::TaskStatus::STATE_FAILED,
-                            0.0,
-                            "global motion planner refused the task",
-                            &e.to_string(),
-                            &p,
-                            "",
-                        ),
-                    )?;
-                    refused.insert(id, e.to_string());
+                    refuse(&comp.lcm, &mut refused, id, e.to_string());
+                    continue;
+                }
+            };
+            if !spec.plan_only {
+                let timeout = config.exec.bridge_timeout;
+                let ready = bridges_ready(&mut comp.lcm, &inboxes, &mut readiness, &arms, timeout)?;
+                if let Err(why) = ready {
+                    refuse(&comp.lcm, &mut refused, id, why);
+                    continue;
                 }
             }
+            tracing::info!(
+                request_id = id,
+                pieces = spec.pieces.len(),
+                strategy = spec.strategy.name(),
+                "task learned"
+            );
+            if tasks.len() >= MAX_TASKS {
+                if let Some(old) = tasks.iter().min_by_key(|(_, t)| t.learned).map(|(k, _)| *k) {
+                    tasks.remove(&old);
+                }
+            }
+            refused.remove(id);
+            tasks.insert(
+                id,
+                Task {
+                    spec,
+                    planner: CachedPlanner::new(&bus),
+                    planning_ms: 0.0,
+                    learned: Instant::now(),
+                },
+            );
         }
         for r in sequences.try_iter() {
             let seq = r.msg;
             let Some(task) = tasks.get_mut(&seq.request_id) else {
-                let why = refused.get(&seq.request_id).map_or_else(
+                let why = refused.get(seq.request_id).map_or_else(
                     || format!("unknown request id {}: no TMA_TASK_REQUEST with it reached the global motion planner", seq.request_id),
                     |e| format!("the task request was refused: {e}"),
                 );
                 if seq.kind == tma::Sequence::KIND_CANDIDATE {
-                    comp.lcm.publish(
+                    let _ = publish_logged(
+                        &comp.lcm,
                         channels::SEQUENCE_FEEDBACK,
                         &feedback_error(seq.request_id, seq.iteration, &why),
-                    )?;
+                    );
                 } else {
-                    comp.lcm.publish(
+                    let _ = publish_logged(
+                        &comp.lcm,
                         channels::TASK_STATUS,
                         &status(
                             seq.request_id,
@@ -137,19 +221,21 @@ pub fn run(comp: &mut Component, cell: &Cell, config: &NodeConfig) -> Result<(),
                             &Progress::default(),
                             "",
                         ),
-                    )?;
+                    );
                 }
                 continue;
             };
             if seq.kind == tma::Sequence::KIND_CANDIDATE {
                 comp.set_state("verifying");
-                candidate(&comp.lcm, cell, task, &seq)?;
+                candidate(&comp.lcm, cell, task, &seq);
             } else {
                 comp.set_state("executing");
                 let mut b = Bridges {
                     lcm: &mut comp.lcm,
-                    arm_status: &arm_status,
-                    gripper_status: &gripper_status,
+                    arm_status: &inboxes.arm_status,
+                    gripper_status: &inboxes.gripper_status,
+                    heartbeat: &inboxes.heartbeat,
+                    readiness: &mut readiness,
                     stop: &stop,
                 };
                 final_sequence(&mut b, cell, task, &seq, &config.exec)?;
@@ -161,7 +247,27 @@ pub fn run(comp: &mut Component, cell: &Cell, config: &NodeConfig) -> Result<(),
     Ok(())
 }
 
-fn candidate(lcm: &Lcm, cell: &Cell, task: &mut Task, seq: &tma::Sequence) -> Result<(), BusError> {
+/// Refuses request `id` at once (`STATE_FAILED` with `why`) and keeps `why`
+/// for its sequences.
+fn refuse(lcm: &Lcm, refused: &mut Refusals, id: i64, why: String) {
+    tracing::warn!(request_id = id, error = %why, "task refused");
+    let _ = publish_logged(
+        lcm,
+        channels::TASK_STATUS,
+        &status(
+            id,
+            tma::TaskStatus::STATE_FAILED,
+            0.0,
+            "global motion planner refused the task",
+            &why,
+            &Progress::default(),
+            "",
+        ),
+    );
+    refused.insert(id, why);
+}
+
+fn candidate(lcm: &Lcm, cell: &Cell, task: &mut Task, seq: &tma::Sequence) {
     let began = Instant::now();
     let fb = match sequence_of(cell, &task.spec, seq) {
         Err(e) => feedback_error(seq.request_id, seq.iteration, &e.to_string()),
@@ -173,7 +279,7 @@ fn candidate(lcm: &Lcm, cell: &Cell, task: &mut Task, seq: &tma::Sequence) -> Re
         }
     };
     tracing::info!(request_id = seq.request_id, iteration = seq.iteration, free = fb.collision_free, check_ms = fb.check_ms, error = %fb.error, "candidate verified");
-    lcm.publish(channels::SEQUENCE_FEEDBACK, &fb)
+    let _ = publish_logged(lcm, channels::SEQUENCE_FEEDBACK, &fb);
 }
 
 fn final_sequence(
@@ -195,15 +301,19 @@ fn final_sequence(
             if !err.is_empty() {
                 tracing::warn!(request_id = id, error = %err, "task failed");
             }
-            lcm.publish(
+            let _ = publish_logged(
+                lcm,
                 channels::TASK_STATUS,
                 &status(id, state, progress, msg, err, p, json),
-            )
+            );
         };
     let failed = tma::TaskStatus::STATE_FAILED;
     let s = match sequence_of(cell, spec, seq) {
         Ok(s) => s,
-        Err(e) => return publish(b.lcm, failed, 0.0, "bad sequence", &e.to_string(), &p, ""),
+        Err(e) => {
+            publish(b.lcm, failed, 0.0, "bad sequence", &e.to_string(), &p, "");
+            return Ok(());
+        }
     };
     let name = spec.strategy.name();
     publish(
@@ -214,14 +324,14 @@ fn final_sequence(
         "",
         &p,
         "",
-    )?;
+    );
     let began = Instant::now();
     let planned = plan_sequence(cell, &task.planner, &s, spec.strategy, &spec.options);
     p.planning_ms += began.elapsed().as_secs_f64() * 1e3;
     let planned = match planned {
         Ok(x) => x,
         Err(e) => {
-            return publish(
+            publish(
                 b.lcm,
                 failed,
                 0.3,
@@ -229,7 +339,8 @@ fn final_sequence(
                 &e.to_string(),
                 &p,
                 "",
-            )
+            );
+            return Ok(());
         }
     };
     let plan = &planned.plan;
@@ -241,8 +352,11 @@ fn final_sequence(
         "plan ready"
     );
     let (error, executed) = if spec.plan_only {
-        b.lcm
-            .publish(channels::EXECUTION_PLAN, &execution_plan(id, plan, 0))?;
+        let _ = publish_logged(
+            b.lcm,
+            channels::EXECUTION_PLAN,
+            &execution_plan(id, plan, 0),
+        );
         (None, None)
     } else {
         let ex = execute(b, id, plan, opts, &p)?;
@@ -280,5 +394,30 @@ fn final_sequence(
             publish(b.lcm, tma::TaskStatus::STATE_DONE, 1.0, &msg, "", &p, &json)
         }
         Some(e) => publish(b.lcm, failed, 0.4, "execution failed", &e, &p, &json),
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refusals_are_bounded_and_the_oldest_is_forgotten_first() {
+        let mut r = Refusals::default();
+        for id in 0..(MAX_REFUSED as i64 + 5) {
+            r.insert(id, format!("why {id}"));
+        }
+        assert_eq!(r.by_id.len(), MAX_REFUSED);
+        assert!((0..5).all(|id| r.get(id).is_none()));
+        assert_eq!(r.get(5), Some("why 5"));
+        // Refused again: kept as the newest, nothing else dropped.
+        r.insert(5, "again".into());
+        assert_eq!(r.by_id.len(), MAX_REFUSED);
+        r.insert(1000, "new".into());
+        assert_eq!(r.get(5), Some("again"));
+        assert!(r.get(6).is_none());
+        r.remove(5);
+        assert!(r.get(5).is_none());
     }
 }

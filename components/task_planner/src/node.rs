@@ -2,7 +2,10 @@
 //! motion planner for estimates, plans (CR-BILP iterating with the GMP over
 //! `TMA_SEQUENCE` / `TMA_SEQUENCE_FEEDBACK`), publishes the final sequence and
 //! the result in `TMA_TASK_STATUS`. A missing motion planner or GMP is a clear
-//! error after a timeout, never a hang.
+//! error after a timeout, never a hang. A publish that fails is logged
+//! (channel and error) and the node goes on: a request or sequence that
+//! could not be sent fails the task saying so; only a bus that cannot
+//! receive ends the process.
 
 use crate::matrices::{problem_from_matrices, NodeMatrices};
 use crate::service::{
@@ -15,7 +18,7 @@ use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 use tma_bus::runtime::{now_utime, Component};
 use tma_bus::{BusError, Lcm, Received};
-use tma_lcmtypes::{channels, tma};
+use tma_lcmtypes::{channels, tma, Message};
 
 /// How the task planner process waits for its peers.
 #[derive(Clone, Debug)]
@@ -69,14 +72,22 @@ pub fn run(comp: &mut Component, config: &NodeConfig) -> Result<(), BusError> {
     Ok(())
 }
 
-fn publish_status(lcm: &Lcm, s: tma::TaskStatus) -> Result<(), BusError> {
+/// Publishes `msg` on `channel`; a failure is logged and returned, and the
+/// node goes on.
+fn publish_logged<M: Message>(lcm: &Lcm, channel: &str, msg: &M) -> Result<(), BusError> {
+    lcm.publish(channel, msg).inspect_err(|e| {
+        tracing::warn!(%channel, error = %e, "publish failed; going on");
+    })
+}
+
+fn publish_status(lcm: &Lcm, s: tma::TaskStatus) {
     if !s.error.is_empty() {
         tracing::warn!(request_id = s.request_id, error = %s.error, "task failed");
     }
-    lcm.publish(channels::TASK_STATUS, &s)
+    let _ = publish_logged(lcm, channels::TASK_STATUS, &s);
 }
 
-fn fail(lcm: &Lcm, request_id: i64, error: &str) -> Result<(), BusError> {
+fn fail(lcm: &Lcm, request_id: i64, error: &str) {
     publish_status(
         lcm,
         status(
@@ -98,7 +109,10 @@ fn serve(
 ) -> Result<(), BusError> {
     let spec = match parse_request(req) {
         Ok(s) => s,
-        Err(e) => return fail(lcm, req.request_id, &e.to_string()),
+        Err(e) => {
+            fail(lcm, req.request_id, &e.to_string());
+            return Ok(());
+        }
     };
     let id = spec.request_id;
     tracing::info!(request_id = id, pieces = spec.pieces.len(), algorithm = ?spec.algorithm, "task received");
@@ -112,15 +126,21 @@ fn serve(
             "",
             None,
         ),
-    )?;
+    );
     let matrices = match gather_estimates(lcm, inboxes, config, &spec)? {
         Ok(m) => m,
-        Err(e) => return fail(lcm, id, &e),
+        Err(e) => {
+            fail(lcm, id, &e);
+            return Ok(());
+        }
     };
     let ids: Vec<u32> = spec.pieces.iter().map(|p| p.id as u32).collect();
     let problem = match problem_from_matrices(&ids, &matrices) {
         Ok(p) => p,
-        Err(e) => return fail(lcm, id, &e.to_string()),
+        Err(e) => {
+            fail(lcm, id, &e.to_string());
+            return Ok(());
+        }
     };
     let mut oracle = BusOracle {
         lcm: &mut *lcm,
@@ -136,14 +156,18 @@ fn serve(
     };
     let plan = match result {
         Ok(p) => p,
-        Err(e) => return fail(lcm, id, &e.to_string()),
+        Err(e) => {
+            fail(lcm, id, &e.to_string());
+            return Ok(());
+        }
     };
     let kind = if plan.collision_free == Some(false) {
         tma::Sequence::KIND_FINAL_COLLIDING
     } else {
         tma::Sequence::KIND_FINAL
     };
-    lcm.publish(
+    let sent = publish_logged(
+        lcm,
         channels::SEQUENCE,
         &sequence_message(
             now_utime(),
@@ -153,7 +177,15 @@ fn serve(
             &plan.sequence,
             plan.timings.sequence_ms,
         ),
-    )?;
+    );
+    if let Err(e) = sent {
+        fail(
+            lcm,
+            id,
+            &format!("the final sequence could not be sent: {e}"),
+        );
+        return Ok(());
+    }
     let message = format!(
         "sequence ready after {} iteration(s): estimated total {:.2} s, makespan {:.2} s",
         plan.iterations, plan.sequence.estimated_total_s, plan.sequence.makespan_s
@@ -169,7 +201,8 @@ fn serve(
             "",
             Some(&plan),
         ),
-    )
+    );
+    Ok(())
 }
 
 /// Asks every arm for estimates and waits for all answers (or the timeout).
@@ -180,10 +213,16 @@ fn gather_estimates(
     spec: &TaskSpec,
 ) -> Result<Result<Vec<NodeMatrices>, String>, BusError> {
     for arm in &config.arms {
-        lcm.publish(
+        let sent = publish_logged(
+            lcm,
             &channels::estimate_request(arm),
             &estimate_request(now_utime(), spec.request_id, arm, &spec.pieces),
-        )?;
+        );
+        if let Err(e) = sent {
+            return Ok(Err(format!(
+                "the estimate request of arm {arm} could not be sent: {e}"
+            )));
+        }
     }
     let mut got: HashMap<String, tma::Estimate> = HashMap::new();
     let deadline = Instant::now() + config.estimate_timeout;
@@ -236,7 +275,7 @@ impl CollisionOracle for BusOracle<'_> {
             seq,
             0.0,
         );
-        if let Err(e) = self.lcm.publish(channels::SEQUENCE, &msg) {
+        if let Err(e) = publish_logged(self.lcm, channels::SEQUENCE, &msg) {
             return CollisionVerdict::Unavailable {
                 reason: e.to_string(),
             };
