@@ -80,3 +80,38 @@ pub fn assert_no_jumps(cmds: &[LcmtIiwaCommand]) {
         );
     }
 }
+
+/// The hardware cell without hardware on `procs`' URL: the emulated
+/// drake-iiwa-driver at the cell's homes on a controller clock far from the
+/// host's (0 at its start, 50 ppm fast), two emulated Robotiq grippers and
+/// `tma-hw-bridge` with both (and `bridge_args`); returns once the bridge's
+/// heartbeat says `ready`.
+pub fn emulated_cell(p: &mut Processes, bus: &crate::Recorder, bridge_args: &[&str]) {
+    let args = ["--activation-s", "0.2", "--object-at", "140"];
+    let gl = spawn_gripper_emu(p, "gripper-left", &args);
+    let gr = spawn_gripper_emu(p, "gripper-right", &args);
+    p.spawn(
+        "driver",
+        "tma-iiwa-driver-emu",
+        &[
+            "--models",
+            crate::cell_tasks::MODELS,
+            "--clock-drift-ppm",
+            "50",
+            "--lag-s",
+            "0.005",
+            "--max-step-rad",
+            "0.018",
+        ],
+    );
+    let (gl, gr) = (format!("left={gl}"), format!("right={gr}"));
+    let mut a = vec!["--gripper", gl.as_str(), "--gripper", gr.as_str()];
+    a.extend_from_slice(bridge_args);
+    p.spawn("bridge", "tma-hw-bridge", &a);
+    assert!(
+        bus.wait_heartbeat("tma-hw-bridge", Some("ready"), Duration::from_secs(30)),
+        "hw bridge not ready: {}\ndriver: {}",
+        p.stderr_of("bridge"),
+        p.stderr_of("driver")
+    );
+}

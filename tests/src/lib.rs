@@ -13,6 +13,7 @@
 //!   trajectories, the per-cycle jump check).
 //! * [`moves`]: smooth joint-space moves to send, and joint differences.
 //! * [`sim`]: the sim bridge on a test's URL, for its process tests.
+//! * [`realtime`]: the lock that runs real-time tests one at a time.
 #![warn(missing_docs)]
 
 pub mod cell_tasks;
@@ -20,6 +21,7 @@ pub mod hw;
 pub mod lcm_log;
 pub mod moves;
 mod processes;
+pub mod realtime;
 mod recorder;
 pub mod sim;
 

@@ -176,7 +176,7 @@ fn the_whole_chain_executes_a_hybrid_plan_in_mujoco() {
     );
     planners(&mut procs, &bus, &[]);
     assert!(
-        bus.wait_heartbeat("tma-sim-bridge", Some("running"), Duration::from_secs(30)),
+        bus.wait_heartbeat("tma-sim-bridge", Some("ready"), Duration::from_secs(30)),
         "{}",
         procs.stderr_of("sim")
     );

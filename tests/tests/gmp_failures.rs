@@ -27,7 +27,7 @@ fn cell(procs: &mut Processes, bus: &Recorder, extra: &[&str], gmp_args: &[&str]
     procs.spawn("sim", "tma-sim-bridge", &args);
     planners(procs, bus, gmp_args);
     assert!(
-        bus.wait_heartbeat("tma-sim-bridge", Some("running"), Duration::from_secs(30)),
+        bus.wait_heartbeat("tma-sim-bridge", Some("ready"), Duration::from_secs(30)),
         "{}",
         procs.stderr_of("sim")
     );

@@ -171,7 +171,10 @@ fn bad_trajectories_are_refused_with_the_reason_and_nothing_moves() {
     let mut away = start.clone();
     away[1] += 0.2;
     // The bridge clock is the emulated controller's, not the host's.
-    let last = rec.decoded::<ArmStatus>("ARM_STATUS_LEFT").pop().expect("status");
+    let last = rec
+        .decoded::<ArmStatus>("ARM_STATUS_LEFT")
+        .pop()
+        .expect("status");
     let now = (last.bridge_time_s * 1e6).round() as i64;
     assert!(
         (now - tma_bus::runtime::now_utime()).abs() > 1_000_000_000_000,
