@@ -346,8 +346,9 @@ fn a_lost_planner_heartbeat_holds_only_after_it_was_seen() {
     });
     start_slow_move(&rec, 51, &start);
     beat.store(false, std::sync::atomic::Ordering::Relaxed);
+    // Not the start-up hold (also HOLDING): the one for the lost heartbeat.
     let held = status_where(&rec, |s| {
-        s.state == ArmStatus::STATE_HOLDING && s.num_joints == 7
+        s.state == ArmStatus::STATE_HOLDING && s.num_joints == 7 && s.message.contains("lost")
     })
     .expect("holds");
     assert!(

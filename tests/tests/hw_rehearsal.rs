@@ -118,10 +118,19 @@ fn a_scripted_pick_and_place_runs_on_both_arms() {
     // Home: undo both moves.
     let back = std::array::from_fn(|k| std::array::from_fn(|j| -(to_pick[k][j] + to_place[k][j])));
     move_both(&rec, 30, back);
+    // The status that says a move finished measures the driver one cycle
+    // earlier: look at the newest status until the joints are home (2 s).
     for (k, arm) in ARMS.iter().enumerate() {
-        let s = last_status(&rec, arm);
-        for (j, (q, h)) in s.position.iter().zip(&home[k]).enumerate() {
-            assert!((q - h).abs() < 1e-6, "{arm} joint {j} not home");
+        let end = std::time::Instant::now() + Duration::from_secs(2);
+        loop {
+            let s = last_status(&rec, arm);
+            let off = s.position.iter().zip(&home[k]).map(|(q, h)| (q - h).abs());
+            let worst = off.fold(0.0, f64::max);
+            if worst < 1e-6 {
+                break;
+            }
+            assert!(std::time::Instant::now() < end, "{arm} not home: {worst} rad off");
+            std::thread::sleep(Duration::from_millis(20));
         }
     }
     hw::assert_no_jumps(&rec.decoded::<LcmtIiwaCommand>("IIWA_COMMAND"));
