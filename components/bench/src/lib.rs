@@ -5,8 +5,15 @@
 //! A benchmark is a name and a closure that runs one repetition; the runner
 //! warms up, then repeats until a time budget or a repetition count is spent,
 //! and reports the median, so one noisy neighbour does not move the number.
+//!
+//! A benchmark whose set-up fails (a model that does not load, no case to
+//! measure) stays in the registry under its name ([`Bench::failed`],
+//! [`Bench::from_setup`]) instead of vanishing: [`Bench::check`] gives its
+//! [`SetupError`], and `tma bench` prints it naming the benchmark and exits
+//! non-zero.
 #![warn(missing_docs)]
 
+use std::fmt;
 use std::time::{Duration, Instant};
 
 /// One named measurement: `run` performs one repetition of the measured work.
@@ -17,7 +24,30 @@ pub struct Bench {
     pub what: &'static str,
     /// Performs one repetition. Set-up belongs outside the closure.
     pub run: Box<dyn FnMut() + Send>,
+    /// Why the set-up failed; `None` for a benchmark that can be measured.
+    setup_error: Option<String>,
 }
+
+/// A benchmark that could not be set up: its name and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SetupError {
+    /// The benchmark.
+    pub name: &'static str,
+    /// Why its set-up failed.
+    pub reason: String,
+}
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "benchmark `{}` could not be set up: {}",
+            self.name, self.reason
+        )
+    }
+}
+
+impl std::error::Error for SetupError {}
 
 impl Bench {
     /// A benchmark named `name` that repeats `run`.
@@ -26,6 +56,43 @@ impl Bench {
             name,
             what,
             run: Box::new(run),
+            setup_error: None,
+        }
+    }
+
+    /// A benchmark whose set-up failed for `reason`: listed under its name,
+    /// never measured (its `run` does nothing); [`Bench::check`] reports it.
+    pub fn failed(name: &'static str, what: &'static str, reason: impl fmt::Display) -> Self {
+        Self {
+            name,
+            what,
+            run: Box::new(|| {}),
+            setup_error: Some(reason.to_string()),
+        }
+    }
+
+    /// [`Bench::new`] with the repetition a set-up produced, or
+    /// [`Bench::failed`] with the set-up's error.
+    pub fn from_setup<F, E>(name: &'static str, what: &'static str, setup: Result<F, E>) -> Self
+    where
+        F: FnMut() + Send + 'static,
+        E: fmt::Display,
+    {
+        match setup {
+            Ok(run) => Self::new(name, what, run),
+            Err(e) => Self::failed(name, what, e),
+        }
+    }
+
+    /// `Ok` when the benchmark can be measured; its [`SetupError`] otherwise
+    /// (measure only benchmarks that pass).
+    pub fn check(&self) -> Result<(), SetupError> {
+        match &self.setup_error {
+            None => Ok(()),
+            Some(reason) => Err(SetupError {
+                name: self.name,
+                reason: reason.clone(),
+            }),
         }
     }
 }
@@ -157,6 +224,20 @@ mod tests {
             "median {} below the sleep",
             m.median_us
         );
+    }
+
+    #[test]
+    fn a_failed_set_up_keeps_its_name_and_says_why() {
+        let ok = Bench::from_setup("ready", "ok", Ok::<_, String>(|| {}));
+        assert_eq!(ok.check(), Ok(()));
+        let bad = Bench::from_setup("no_cell", "needs the cell", Err::<fn(), _>("no models/"));
+        assert_eq!(bad.name, "no_cell");
+        let e = bad.check().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "benchmark `no_cell` could not be set up: no models/"
+        );
+        assert!(Bench::failed("x", "y", 3).check().is_err());
     }
 
     #[test]

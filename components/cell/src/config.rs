@@ -99,6 +99,11 @@ pub struct CellConfig {
     /// ranges, rad (the bridges refuse trajectories closer than their own
     /// margin, 1° by default: drake-iiwa-driver clamps commands 1° inside).
     pub joint_limit_margin_rad: f64,
+    /// Time the arm stands still at a pick while the gripper closes, s (the
+    /// motion planners end a to-pick with it; the GMP closes the gripper inside it).
+    pub grasp_dwell_s: f64,
+    /// Time the arm stands still at a place while the gripper opens, s.
+    pub release_dwell_s: f64,
 }
 
 const XYZ_M: &str = "3 numbers [x, y, z] in metres";
@@ -222,6 +227,8 @@ impl CellConfig {
             m.f64_in("acceleration_scaling", 1e-3, 1.0, "a fraction in (0, 1]")?;
         let joint_limit_margin_deg =
             m.f64_in("joint_limit_margin_deg", 0.0, 10.0, "degrees in [0, 10]")?;
+        let grasp_dwell_s = m.f64_in("grasp_dwell_s", 0.0, 10.0, "seconds in [0, 10]")?;
+        let release_dwell_s = m.f64_in("release_dwell_s", 0.0, 10.0, "seconds in [0, 10]")?;
         m.finish()?;
         root.finish()?;
 
@@ -240,6 +247,8 @@ impl CellConfig {
             velocity_scaling,
             acceleration_scaling,
             joint_limit_margin_rad: joint_limit_margin_deg.to_radians(),
+            grasp_dwell_s,
+            release_dwell_s,
         })
     }
 

@@ -39,7 +39,7 @@ fn main() {
         let mut row = Vec::new();
         for (k, s) in Strategy::ALL.into_iter().enumerate() {
             let t = Instant::now();
-            match execute(&cell, &planner, &rounds, s, &opts) {
+            match plan_strategy(&cell, &planner, &rounds, s, &opts) {
                 Ok(p) => {
                     ok[k] += 1;
                     sums[k] += p.makespan_s();

@@ -1,21 +1,25 @@
 //! The crate's benchmarks (`tma bench`): collision verification of a 4-piece
 //! sequence and the three safe-point searches, on a seeded scenario of the
 //! committed cell. Set-up (loading the cell, planning the rounds) happens
-//! once, outside the measured closures.
+//! once, outside the measured closures; a set-up that fails is a
+//! [`Bench::failed`] naming the benchmark and why, never a benchmark that
+//! silently vanishes.
 
-use crate::hybrid::{find_safe_point, SafePointOptions};
-use crate::planner::SimplePlanner;
-use crate::rounds::{plan_rounds, RoundPlan};
-use crate::safe_point::SafePointSearch;
+use crate::plan::rounds::{plan_rounds, RoundPlan};
+use crate::planner::simple::SimplePlanner;
 use crate::scenario::random_sequence;
+use crate::strategy::hybrid::{find_safe_point, SafePointOptions};
+use crate::strategy::safe_point::SafePointSearch;
 use crate::verify::{check_round, verify_rounds};
 use std::sync::Arc;
 use tma_bench::Bench;
 use tma_cell::Cell;
 
-/// The committed cell (`models/` of the workspace).
-pub(crate) fn committed_cell() -> Option<Cell> {
-    Cell::load(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models")).ok()
+/// The committed cell (`models/` of the workspace), or why it does not load.
+pub(crate) fn committed_cell() -> Result<Cell, String> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    Cell::load(&dir)
+        .map_err(|e| format!("the committed cell ({}) does not load: {e}", dir.display()))
 }
 
 /// A seeded 4-piece scenario, its planned rounds and its first colliding
@@ -33,12 +37,36 @@ pub(crate) fn colliding_case(cell: &Cell, seed_from: u64) -> Option<(RoundPlan, 
     })
 }
 
-/// The benchmarks of this crate (empty when the committed cell does not load).
+const VERIFICATION: (&str, &str) = (
+    "collision_verification_4",
+    "verify a planned 4-piece sequence (2 rounds) under simultaneous execution",
+);
+const SAFE_POINT: &str = "hybrid safe point of a colliding round (0.1 s candidates)";
+const SEARCHES: [(&str, SafePointSearch); 3] = [
+    ("safe_point_binary", SafePointSearch::Binary),
+    ("safe_point_exponential", SafePointSearch::Exponential),
+    ("safe_point_linear", SafePointSearch::Linear),
+];
+
+/// The benchmarks of this crate; each one whose set-up fails (the committed
+/// cell does not load, no case to measure) is listed as failed with why.
 pub fn benches() -> Vec<Bench> {
-    let Some(cell) = committed_cell() else {
-        return Vec::new();
+    let cell = match committed_cell() {
+        Ok(c) => Arc::new(c),
+        Err(e) => {
+            return std::iter::once(VERIFICATION.0)
+                .chain(SEARCHES.iter().map(|s| s.0))
+                .map(|name| {
+                    let what = if name == VERIFICATION.0 {
+                        VERIFICATION.1
+                    } else {
+                        SAFE_POINT
+                    };
+                    Bench::failed(name, what, &e)
+                })
+                .collect();
+        }
     };
-    let cell = Arc::new(cell);
     let planner = SimplePlanner::new(&cell);
     let mut out = Vec::new();
     // A 4-piece sequence whose simultaneous execution is collision-free: the
@@ -48,36 +76,33 @@ pub fn benches() -> Vec<Bench> {
         verify_rounds(&cell, &rounds).is_free().then_some(rounds)
     });
     let any = free.or_else(|| plan_rounds(&cell, &random_sequence(&cell, 4, 0)?, &planner).ok());
-    if let Some(rounds) = any {
-        let c = cell.clone();
-        out.push(Bench::new(
-            "collision_verification_4",
-            "verify a planned 4-piece sequence (2 rounds) under simultaneous execution",
+    let c = cell.clone();
+    out.push(Bench::from_setup(
+        VERIFICATION.0,
+        VERIFICATION.1,
+        any.map(|rounds| {
             move || {
                 std::hint::black_box(verify_rounds(&c, &rounds));
-            },
-        ));
-    }
-    if let Some((rounds, r, t)) = colliding_case(&cell, 0) {
-        let rounds = Arc::new(rounds);
-        for (name, search) in [
-            ("safe_point_binary", SafePointSearch::Binary),
-            ("safe_point_exponential", SafePointSearch::Exponential),
-            ("safe_point_linear", SafePointSearch::Linear),
-        ] {
-            let (c, rp) = (cell.clone(), rounds.clone());
-            let opts = SafePointOptions {
-                search,
-                ..SafePointOptions::default()
-            };
-            out.push(Bench::new(
-                name,
-                "hybrid safe point of a colliding round (0.1 s candidates)",
+            }
+        })
+        .ok_or("no seed gives a 4-piece sequence SimplePlanner plans"),
+    ));
+    let case = colliding_case(&cell, 0).map(|(rounds, r, t)| (Arc::new(rounds), r, t));
+    for (name, search) in SEARCHES {
+        let opts = SafePointOptions {
+            search,
+            ..SafePointOptions::default()
+        };
+        let c = cell.clone();
+        let setup = case
+            .clone()
+            .map(|(rp, r, t)| {
                 move || {
                     std::hint::black_box(find_safe_point(&c, &rp.rounds[r], t, &opts));
-                },
-            ));
-        }
+                }
+            })
+            .ok_or("no colliding round in the 4-piece sequences of seeds 0..100");
+        out.push(Bench::from_setup(name, SAFE_POINT, setup));
     }
     out
 }

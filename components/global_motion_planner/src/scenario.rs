@@ -1,7 +1,7 @@
 //! Seeded random tasks for tests, benchmarks and the strategy comparison:
 //! the cell's seeded scenarios ([`tma_cell::scenario::Scenario::random`]:
 //! pieces at random pick poses in the pick area, each going to its slot; ids
-//! here are `1..=n` in scenario order), shared out between the arms (respecting reachability, at most
+//! here are the bus ids, `1..=n` in scenario order), shared out between the arms (respecting reachability, at most
 //! ⌈n/2⌉ each) in random order. [`Sharing::Random`] gives any reaching arm
 //! any piece (the paper's RSEQ kind of sequence: arms often cross);
 //! [`Sharing::Nearest`] gives each arm the pieces on its side first (what a
@@ -42,7 +42,7 @@ pub fn sequence(cell: &Cell, n: usize, seed: u64, sharing: Sharing) -> Option<Ta
         .enumerate()
         .map(|(i, (p, h))| {
             let task = PieceTask {
-                id: i as u32 + 1,
+                id: tma_wire::bus_piece_id(i) as u32,
                 pick: p.pick,
                 place: p.place,
             };

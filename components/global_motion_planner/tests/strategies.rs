@@ -144,7 +144,7 @@ fn every_strategy_is_collision_free_under_a_dense_recheck_and_keeps_the_order() 
             let mut out = Vec::new();
             for (k, strategy) in Strategy::ALL.into_iter().enumerate() {
                 let what = format!("seed {seed} {sharing:?} {}", strategy.name());
-                match execute(
+                match plan_strategy(
                     &cell,
                     &planner,
                     &rounds,
@@ -204,7 +204,7 @@ fn coordinated_beats_the_paper_strategies_on_mean_makespan() {
             .ok()?;
             let mut row = [0.0; 4];
             for (k, s) in Strategy::ALL.into_iter().enumerate() {
-                row[k] = execute(&cell, &planner, &rounds, s, &StrategyOptions::default())
+                row[k] = plan_strategy(&cell, &planner, &rounds, s, &StrategyOptions::default())
                     .ok()?
                     .makespan_s();
             }
@@ -242,9 +242,10 @@ fn the_three_safe_point_searches_agree_where_the_predicate_is_monotone() {
             let Some(c) = verify::check_round(&cell, r, pair).1 else {
                 continue;
             };
-            let first = hybrid::nearer_first(pair, c.time_s);
-            let p = hybrid::SafePointPredicate::new(&cell, &pair[first], &pair[1 - first]);
-            let (h, n) = hybrid::candidates(c.time_s, &opts);
+            let first = strategy::simultaneous::nearer_first(pair, c.time_s);
+            let p =
+                strategy::hybrid::SafePointPredicate::new(&cell, &pair[first], &pair[1 - first]);
+            let (h, n) = strategy::hybrid::candidates(c.time_s, &opts);
             let safe: Vec<bool> = (0..n).map(|i| p.safe(i as f64 * h)).collect();
             let found: Vec<_> = SafePointSearch::ALL
                 .iter()

@@ -46,7 +46,8 @@ pub fn benches() -> Vec<Bench> {
         return Vec::new();
     };
     let cell = Arc::new(cell);
-    let Ok(planner) = MotionPlanner::new(cell.clone(), "left", PlannerConfig::default()) else {
+    let Ok(planner) = MotionPlanner::new(cell.clone(), "left", PlannerConfig::from_cell(&cell))
+    else {
         return Vec::new();
     };
     let nodes = four_piece_nodes(&cell);

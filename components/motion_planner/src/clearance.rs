@@ -241,7 +241,7 @@ mod tests {
         let arm = &c.arms[0];
         let k = Checker::new(c, arm);
         // Joint 1 sweeps the arm across the 6 cm post: both ends clear, the middle not.
-        let (a, b) = sweep(&k);
+        let (a, b) = sweep(|q| k.clearance(q).is_ok());
         let e = k.segment(&a, &b);
         assert!(
             matches!(&e, Err(PlanError::Collision { link_b, .. }) if link_b == "post"),

@@ -1,12 +1,19 @@
-//! [`PlannerConfig`]: the motion planner's own parameters (everything else —
-//! limits, scalings, approach height, margins — comes from the cell file).
+//! [`PlannerConfig`]: the motion planner's parameters, made for a cell by
+//! [`PlannerConfig::from_cell`]: the dwells from the cell file (which the
+//! global motion planner reads too), the rest the planner's own (everything
+//! else — limits, scalings, approach height, margins — the planner takes
+//! from the cell itself).
+
+use tma_cell::Cell;
 
 /// Parameters of a [`crate::MotionPlanner`]. Every field carries its unit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlannerConfig {
-    /// Time the arm stands still at a pick while the gripper closes, s.
+    /// Time the arm stands still at a pick while the gripper closes, s (the
+    /// cell file's `[motion] grasp_dwell_s`).
     pub grasp_dwell_s: f64,
-    /// Time the arm stands still at a place while the gripper opens, s.
+    /// Time the arm stands still at a place while the gripper opens, s (the
+    /// cell file's `[motion] release_dwell_s`).
     pub release_dwell_s: f64,
     /// Spacing of the differential-IK waypoints along a Cartesian line, m.
     pub cartesian_step_m: f64,
@@ -28,11 +35,13 @@ pub struct PlannerConfig {
     pub rrt_seed: u64,
 }
 
-impl Default for PlannerConfig {
-    fn default() -> Self {
+impl PlannerConfig {
+    /// The configuration for `cell`: its file's dwells and the planner's own
+    /// defaults for the rest.
+    pub fn from_cell(cell: &Cell) -> Self {
         Self {
-            grasp_dwell_s: 0.5,
-            release_dwell_s: 0.5,
+            grasp_dwell_s: cell.config.grasp_dwell_s,
+            release_dwell_s: cell.config.release_dwell_s,
             cartesian_step_m: 0.01,
             cartesian_tolerance_m: 1e-3,
             cartesian_dt_s: 0.05,

@@ -260,7 +260,7 @@ mod tests {
             &grasp.p,
             &grasp.r,
             "descend",
-            &PlannerConfig::default(),
+            &PlannerConfig::from_cell(c),
         );
         let path = path.map_err(|e| e.to_string());
         let Ok(path) = path else { panic!("{path:?}") };
@@ -283,7 +283,7 @@ mod tests {
         let start = arm.home;
         let r = arm.fk_tcp(&start).r;
         let far = Vector3::new(1.5, 0.0, 0.3);
-        let e = straight_line(arm, &start, &far, &r, "lift", &PlannerConfig::default());
+        let e = straight_line(arm, &start, &far, &r, "lift", &PlannerConfig::from_cell(c));
         assert!(
             matches!(e, Err(PlanError::Cartesian { what: "lift", progress_m, .. }) if progress_m > 0.1),
             "{e:?}"
@@ -296,7 +296,7 @@ mod tests {
         let arm = &c.arms[0];
         let cfg = PlannerConfig {
             cartesian_dt_s: 0.002,
-            ..PlannerConfig::default()
+            ..PlannerConfig::from_cell(c)
         };
         let mut target = arm.fk_tcp(&arm.home);
         target.p.z -= 0.05;

@@ -4,6 +4,7 @@
 //! (`nodes[3].pose.quaternion`), so the error reply tells the sender what to fix.
 
 use tma_cell::CellError;
+use tma_wire::FieldError;
 
 /// Everything that can go wrong while estimating or planning.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -91,3 +92,14 @@ impl From<CellError> for PlanError {
 
 /// Shorthand for results of this crate.
 pub type Result<T> = std::result::Result<T, PlanError>;
+
+/// A request field that does not convert ([`tma_wire::convert`],
+/// [`tma_wire::motion`]) is invalid input naming that field.
+impl From<FieldError> for PlanError {
+    fn from(e: FieldError) -> Self {
+        PlanError::InvalidInput {
+            field: e.field,
+            reason: e.reason,
+        }
+    }
+}

@@ -2,7 +2,7 @@
 //! time estimates and pick-and-place trajectories for one iiwa of the cell.
 //!
 //! # Entry points
-//! * [`MotionPlanner::new`]`(cell, "left", PlannerConfig::default())` — one per arm.
+//! * [`MotionPlanner::new`]`(cell, "left", PlannerConfig::from_cell(&cell))` — one per arm.
 //! * [`MotionPlanner::estimate`]`(&[NodeSpec])` → [`Estimates`]: per-node
 //!   reachability (with the reason) and the time / TCP-distance matrices the
 //!   task planner optimises over. What an arc covers: [`estimate`].

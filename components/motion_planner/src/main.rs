@@ -35,7 +35,8 @@ fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let cell = Cell::load(&args.models)
         .with_context(|| format!("loading the cell from {}", args.models.display()))?;
-    let planner = MotionPlanner::new(Arc::new(cell), &args.arm, PlannerConfig::default())?;
+    let config = PlannerConfig::from_cell(&cell);
+    let planner = MotionPlanner::new(Arc::new(cell), &args.arm, config)?;
     let mut service = Service::new(planner);
     let arm = args.arm.clone();
     let mut component = Component::start(&args.common, &format!("tma-motion-planner-{arm}"))?;

@@ -94,7 +94,7 @@ mod tests {
         let (a, b) = SWEEP;
         let cfg = PlannerConfig {
             rrt_time_limit_s: 5.0,
-            ..PlannerConfig::default()
+            ..PlannerConfig::from_cell(c)
         };
         let direct = plan_transfer(c, arm, &a, &b, &l, &cfg).map_err(|e| e.to_string());
         assert!(

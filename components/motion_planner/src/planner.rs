@@ -24,7 +24,7 @@ use crate::config::PlannerConfig;
 use crate::diff_ik::straight_line;
 use crate::error::{PlanError, Result};
 use crate::path::{plan_transfer, Transfer};
-use crate::time_param::{along_path, reversed, Limits};
+use crate::time_param::{along_path, Limits};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -52,18 +52,9 @@ pub struct NodeSpec {
     pub pose: Frame,
 }
 
-/// One motion to plan (a segment of a plan request).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Motion {
-    /// To the grasp pose of a piece, ending after the grasp dwell.
-    ToPick(Frame),
-    /// To the place pose of a piece, ending after the release dwell.
-    ToPlace(Frame),
-    /// To the arm's home configuration.
-    ToHome,
-    /// To a joint configuration, rad.
-    ToJoints(JointVector),
-}
+/// One motion to plan (a segment of a plan request): the one type the
+/// global motion planner asks for and `motion_segment_t` converts to.
+pub use tma_wire::motion::Motion;
 
 /// What the planner computed for one node.
 #[derive(Clone, Debug)]
@@ -85,9 +76,10 @@ pub struct NodeMotion {
 }
 
 impl NodeMotion {
-    /// Grasp → approach: the descend played backwards.
+    /// Grasp → approach: the descend played backwards (so a lift and its
+    /// descend have bit-identical durations).
     pub fn lift(&self) -> JointTrajectory {
-        reversed(&self.descend)
+        self.descend.reversed()
     }
 }
 
@@ -230,7 +222,7 @@ impl MotionPlanner {
         let traj = if forward {
             t.trajectory.clone()
         } else {
-            reversed(&t.trajectory)
+            t.trajectory.reversed()
         };
         Ok((traj, t.tcp_length_m))
     }

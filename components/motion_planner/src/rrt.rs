@@ -193,13 +193,13 @@ mod tests {
         let arm = &c.arms[0];
         let k = Checker::new(c, arm);
         // Sweep joint 1 across the post in front of the arm.
-        let (a, b) = sweep(&k);
+        let (a, b) = sweep(|q| k.clearance(q).is_ok());
         assert!(k.segment(&a, &b).is_err(), "the direct sweep hits the post");
         let lower = arm.model.joints.each_ref().map(|j| j.lower);
         let upper = arm.model.joints.each_ref().map(|j| j.upper);
         let cfg = PlannerConfig {
             rrt_time_limit_s: 5.0,
-            ..PlannerConfig::default()
+            ..PlannerConfig::from_cell(c)
         };
         let p = rrt_connect(&k, &lower, &upper, &a, &b, &cfg).map_err(|e| e.to_string());
         let Ok(p) = p else { panic!("{p:?}") };
@@ -214,13 +214,13 @@ mod tests {
         let c = cell_with_post();
         let arm = &c.arms[0];
         let k = Checker::new(c, arm);
-        let (a, b) = sweep(&k);
+        let (a, b) = sweep(|q| k.clearance(q).is_ok());
         // Limits so tight that no detour exists: joints 2–7 pinned.
         let lower = [-1.0, 0.6, 0.0, -1.2, 0.0, 1.2, 0.0];
         let upper = [1.0, 0.6, 0.0, -1.2, 0.0, 1.2, 0.0];
         let cfg = PlannerConfig {
             rrt_time_limit_s: 0.05,
-            ..PlannerConfig::default()
+            ..PlannerConfig::from_cell(c)
         };
         let e = rrt_connect(&k, &lower, &upper, &a, &b, &cfg);
         assert!(

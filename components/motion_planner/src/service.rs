@@ -4,6 +4,10 @@
 //! * [`Service::estimate`]: `tma.estimate_request_t` → `tma.estimate_t`.
 //! * [`Service::plan`]: `tma.plan_request_t` → `tma.plan_t`.
 //!
+//! The message ↔ type conversions are `tma_wire`'s ([`tma_wire::convert`]
+//! for poses and trajectories, [`tma_wire::motion`] for the segments), shared
+//! with the global motion planner.
+//!
 //! Request ids are echoed. A malformed request (NaN or non-unit pose, sizes that
 //! disagree, unknown kind, joints out of limits, duplicate node id, wrong arm
 //! name) is answered with `error` naming the field, e.g.
@@ -15,14 +19,14 @@
 
 use crate::error::PlanError;
 use crate::planner::{Motion, MotionPlanner, NodeKind, NodeSpec};
-use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 use std::collections::HashSet;
 use std::time::Instant;
 use tma_bus::runtime::now_utime;
-use tma_cell::trajectory::{JointTrajectory, TrajectorySample};
-use tma_cell::{Frame, JointVector, DOF};
+use tma_cell::{JointVector, DOF};
 use tma_lcmtypes::channels::ARMS;
 use tma_lcmtypes::tma;
+use tma_wire::convert::{frame_from_pose, trajectory_to_msg};
+use tma_wire::motion::motion_from_segment;
 
 /// Most nodes accepted in one estimate request.
 pub const MAX_NODES: usize = 256;
@@ -41,106 +45,6 @@ fn invalid(field: impl Into<String>, reason: impl Into<String>) -> PlanError {
         field: field.into(),
         reason: reason.into(),
     }
-}
-
-/// A world frame from a message pose; `field` names it in errors.
-pub fn frame_from_pose(p: &tma::Pose, field: &str) -> Result<Frame, PlanError> {
-    for (i, x) in p.position.iter().enumerate() {
-        if !x.is_finite() {
-            return Err(invalid(
-                format!("{field}.position[{i}]"),
-                format!("not finite ({x})"),
-            ));
-        }
-    }
-    for (i, x) in p.quaternion.iter().enumerate() {
-        if !x.is_finite() {
-            return Err(invalid(
-                format!("{field}.quaternion[{i}]"),
-                format!("not finite ({x})"),
-            ));
-        }
-    }
-    let [w, x, y, z] = p.quaternion;
-    let norm = (w * w + x * x + y * y + z * z).sqrt();
-    if (norm - 1.0).abs() > 1e-3 {
-        return Err(invalid(
-            format!("{field}.quaternion"),
-            format!("not a unit quaternion (norm {norm})"),
-        ));
-    }
-    let r = UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z))
-        .to_rotation_matrix()
-        .into_inner();
-    Ok(Frame::new(r, Vector3::from(p.position)))
-}
-
-/// A message pose from a world frame. (Shepperd's closed form: the
-/// iterative `UnitQuaternion::from_matrix` can miss half-turns such as the
-/// top-down grasps, `Rz(yaw)·Rx(π)`.)
-pub fn pose_from_frame(f: &Frame) -> tma::Pose {
-    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(f.r));
-    tma::Pose {
-        position: [f.p.x, f.p.y, f.p.z],
-        quaternion: [q.w, q.i, q.j, q.k],
-    }
-}
-
-/// The message form of a trajectory of `arm` (`trajectory_id`, `start_utime` 0).
-pub fn trajectory_to_msg(traj: &JointTrajectory, arm: &str) -> tma::JointTrajectory {
-    let s = traj.samples();
-    tma::JointTrajectory {
-        utime: now_utime(),
-        trajectory_id: 0,
-        arm: arm.to_string(),
-        start_utime: 0,
-        num_points: s.len() as i32,
-        num_joints: DOF as i32,
-        time_s: s.iter().map(|x| x.t).collect(),
-        position: s.iter().map(|x| x.q.to_vec()).collect(),
-        velocity: s.iter().map(|x| x.qd.to_vec()).collect(),
-    }
-}
-
-/// A trajectory from its message form; `field` names it in errors.
-pub fn trajectory_from_msg(
-    m: &tma::JointTrajectory,
-    field: &str,
-) -> Result<JointTrajectory, PlanError> {
-    if m.num_joints != DOF as i32 {
-        return Err(invalid(
-            format!("{field}.num_joints"),
-            format!("{} (expected {DOF})", m.num_joints),
-        ));
-    }
-    let n = m.time_s.len();
-    if m.num_points < 0
-        || m.num_points as usize != n
-        || m.position.len() != n
-        || m.velocity.len() != n
-    {
-        return Err(invalid(
-            format!("{field}.num_points"),
-            "disagrees with the arrays",
-        ));
-    }
-    let row = |v: &Vec<f64>, what: &str, i: usize| -> Result<JointVector, PlanError> {
-        v.as_slice().try_into().map_err(|_| {
-            invalid(
-                format!("{field}.{what}[{i}]"),
-                format!("{} values (expected {DOF})", v.len()),
-            )
-        })
-    };
-    let mut samples = Vec::with_capacity(n);
-    for i in 0..n {
-        samples.push(TrajectorySample {
-            t: m.time_s[i],
-            q: row(&m.position[i], "position", i)?,
-            qd: row(&m.velocity[i], "velocity", i)?,
-        });
-    }
-    JointTrajectory::new(samples).map_err(|e| invalid(field, e.to_string()))
 }
 
 fn joints(q: &[f64; DOF], field: &str, planner: &MotionPlanner) -> Result<JointVector, PlanError> {
@@ -294,25 +198,12 @@ impl Service {
         let start = joints(&req.start_q, "start_q", &self.planner)?;
         let mut out = Vec::with_capacity(req.segments.len());
         for (i, s) in req.segments.iter().enumerate() {
-            let target = || frame_from_pose(&s.target, &format!("segments[{i}].target"));
-            out.push(match s.kind {
-                tma::MotionSegment::KIND_TO_PICK => Motion::ToPick(target()?),
-                tma::MotionSegment::KIND_TO_PLACE => Motion::ToPlace(target()?),
-                tma::MotionSegment::KIND_TO_HOME => Motion::ToHome,
-                tma::MotionSegment::KIND_TO_JOINTS => Motion::ToJoints(joints(
-                    &s.target_q,
-                    &format!("segments[{i}].target_q"),
-                    &self.planner,
-                )?),
-                k => {
-                    return Err(invalid(
-                        format!("segments[{i}].kind"),
-                        format!(
-                        "unknown kind {k} (expected 0 to pick, 1 to place, 2 to home, 3 to joints)"
-                    ),
-                    ))
-                }
-            });
+            let field = format!("segments[{i}]");
+            let motion = motion_from_segment(s, &field)?;
+            if let Motion::ToJoints(q) = &motion {
+                joints(q, &format!("{field}.target_q"), &self.planner)?;
+            }
+            out.push(motion);
         }
         Ok((start, out))
     }

@@ -4,10 +4,17 @@ use super::*;
 use crate::config::PlannerConfig;
 use crate::test_cell::cell;
 use std::sync::Arc;
+use tma_cell::trajectory::JointTrajectory;
+use tma_cell::Frame;
 use tma_lcmtypes::Message;
+use tma_wire::convert::{pose_from_frame, trajectory_from_msg};
 
 fn service(arm: &str) -> Service {
-    let planner = MotionPlanner::new(Arc::new(cell().clone()), arm, PlannerConfig::default());
+    let planner = MotionPlanner::new(
+        Arc::new(cell().clone()),
+        arm,
+        PlannerConfig::from_cell(cell()),
+    );
     let Ok(planner) = planner else {
         panic!("planner for {arm}")
     };

@@ -1,6 +1,5 @@
 //! Cells for unit tests: the committed one, and one with a post in the way.
 
-use crate::clearance::Checker;
 use std::path::Path;
 use std::sync::OnceLock;
 use tma_cell::config::BoxObstacle;
@@ -40,12 +39,10 @@ pub const SWEEP: (JointVector, JointVector) = (
     [0.9, 0.6, 0.0, -1.2, 0.0, 1.2, 0.0],
 );
 
-/// [`SWEEP`], after checking that its ends are clear for `k`.
-pub fn sweep(k: &Checker) -> (JointVector, JointVector) {
+/// [`SWEEP`], after checking that its ends are `clear` (a checker's
+/// `|q| k.clearance(q).is_ok()`).
+pub fn sweep(clear: impl Fn(&JointVector) -> bool) -> (JointVector, JointVector) {
     let (a, b) = SWEEP;
-    assert!(
-        k.clearance(&a).is_ok() && k.clearance(&b).is_ok(),
-        "sweep ends clear"
-    );
+    assert!(clear(&a) && clear(&b), "sweep ends clear");
     (a, b)
 }

@@ -12,7 +12,7 @@ use tma_cell::trajectory::JointTrajectory;
 use tma_cell::{Arm, Cell, Frame, JointVector, DOF};
 
 fn planner(c: &Cell, arm: &str) -> MotionPlanner {
-    match MotionPlanner::new(Arc::new(c.clone()), arm, PlannerConfig::default()) {
+    match MotionPlanner::new(Arc::new(c.clone()), arm, PlannerConfig::from_cell(c)) {
         Ok(p) => p,
         Err(e) => panic!("{e}"),
     }
@@ -265,7 +265,7 @@ fn a_transfer_blocked_by_a_post_goes_around_it() {
         "left",
         PlannerConfig {
             rrt_time_limit_s: 5.0,
-            ..PlannerConfig::default()
+            ..PlannerConfig::from_cell(c)
         },
     );
     let Ok(p) = p.as_mut() else { panic!() };

@@ -300,25 +300,6 @@ pub fn enforce(traj: JointTrajectory, limits: &Limits) -> Result<JointTrajectory
     JointTrajectory::new(samples).map_err(PlanError::from)
 }
 
-/// The same motion played backwards (`t → T − t`, velocities negated): the
-/// lift is the descend reversed, and a transfer `b → a` is `a → b` reversed,
-/// so both directions have bit-identical durations.
-pub fn reversed(traj: &JointTrajectory) -> JointTrajectory {
-    let end = traj.end_time();
-    let samples: Vec<TrajectorySample> = traj
-        .samples()
-        .iter()
-        .rev()
-        .map(|s| TrajectorySample {
-            t: end - s.t,
-            q: s.q,
-            qd: s.qd.map(|v| -v),
-        })
-        .collect();
-    let first = samples.first().map(|s| s.q).unwrap_or([0.0; DOF]);
-    JointTrajectory::new(samples).unwrap_or_else(|_| JointTrajectory::hold(first, 0.0))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -393,19 +374,6 @@ mod tests {
             .map(|k| (v[k] / l.velocity[k]).max(a[k] / l.acceleration[k]))
             .fold(0.0, f64::max);
         assert!(tight > 0.5, "{tight}");
-    }
-
-    #[test]
-    fn reversed_has_the_same_duration_and_swapped_ends() {
-        let l = limits();
-        let t = line(&[0.0; DOF], &[0.5; DOF], &l);
-        let r = reversed(&t);
-        assert_eq!(r.duration(), t.duration());
-        assert_eq!((r.start(), r.end()), (t.end(), t.start()));
-        let mid = 0.3 * t.duration();
-        let (qa, va) = t.sample(mid);
-        let (qb, vb) = r.sample(t.duration() - mid);
-        assert!((qa[0] - qb[0]).abs() < 1e-12 && (va[0] + vb[0]).abs() < 1e-12);
     }
 
     #[test]

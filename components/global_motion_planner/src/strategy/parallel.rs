@@ -20,16 +20,19 @@
 //!
 //! When the slave can neither move aside nor wait nor park while the master
 //! moves, the master's part runs alone with the slave parked first
-//! ([`crate::solo`]).
+//! ([`crate::strategy::solo`]).
 //!
 //! Every step makes the master finish at least one segment, so a round ends
 //! after at most as many steps as it has segments (times two, with hand-overs).
 
 use crate::error::{GmpError, Result};
-use crate::plan::{ArmTimeline, ExecutionPlan, Resolution, Strategy};
+use crate::plan::motion::Motion;
+use crate::plan::rounds::{PlannedSegment, RoundMotion, RoundPlan};
+use crate::plan::timeline::ArmTimeline;
+use crate::plan::{ExecutionPlan, Resolution};
 use crate::planner::{ArmPlanner, Goal};
-use crate::rounds::{Motion, PlannedSegment, RoundMotion, RoundPlan};
-use crate::solo::run_alone;
+use crate::strategy::solo::run_alone;
+use crate::strategy::Strategy;
 use crate::verify::{check_pair, check_round};
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::trajectory_pair::ArmMotion;
@@ -170,7 +173,11 @@ fn slave_move(
         ));
     }
     let park = planner
-        .plan(sa, &at, &Goal::Joints(crate::solo::park_pose(cell, sa)))
+        .plan(
+            sa,
+            &at,
+            &Goal::Joints(crate::strategy::solo::park_pose(cell, sa)),
+        )
         .ok()?;
     clear(&park).then(|| {
         (
@@ -372,7 +379,7 @@ pub fn parallel(
         predicted.push(hit);
     }
     // An arm left beside the other after its last motion goes home alone.
-    crate::solo::return_home(cell, planner, &mut arms)?;
+    crate::strategy::solo::return_home(cell, planner, &mut arms)?;
     let end = arms[0].end_s().max(arms[1].end_s());
     for a in &mut arms {
         a.wait_until(end, "done");

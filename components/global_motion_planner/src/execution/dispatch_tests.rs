@@ -1,13 +1,12 @@
-//! The dispatch schedule against a bridge clock, and the real planners' plan
-//! as messages (sizes, gripper commands inside the dwells).
+//! The dispatch schedule against a bridge clock. (The real motion planners'
+//! plans as messages — sizes, gripper commands inside the dwells — are
+//! tested where those planners run in process: `tma-cli`'s pipeline.)
 
 use super::*;
+use crate::planner::simple::SimplePlanner;
 use crate::scenario::random_sequence;
-use crate::strategy::{plan_sequence, StrategyOptions};
-use crate::{MpPlanner, SimplePlanner, Strategy};
-use std::sync::Arc;
-use tma_cell::Cell;
-use tma_lcmtypes::Message;
+use crate::strategy::plan_sequence::{plan_sequence, StrategyOptions};
+use crate::strategy::Strategy;
 
 fn cell() -> Cell {
     Cell::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models")).expect("the committed cell")
@@ -85,55 +84,4 @@ fn gripper_commands_come_due_once_in_order_on_the_bridge_clock() {
     assert!(ids
         .iter()
         .all(|i| traj.iter().all(|(_, m)| m.trajectory_id != *i)));
-}
-
-#[test]
-fn real_plans_fit_one_udp_message_per_arm_and_grip_inside_the_dwells() {
-    let c = Arc::new(cell());
-    let planner = MpPlanner::new(c.clone(), tma_motion_planner::PlannerConfig::default()).unwrap();
-    let task = random_sequence(&c, 4, 7).expect("a random task");
-    let plan = plan_sequence(
-        &c,
-        &planner,
-        &task,
-        Strategy::Hybrid,
-        &StrategyOptions::default(),
-    )
-    .unwrap()
-    .plan;
-    let d = Dispatch::new(&plan, 1.0, Dwells::default(), 0);
-    for (_, m) in d.trajectories() {
-        let bytes = m.encode().unwrap().len();
-        eprintln!(
-            "ARM_TRAJECTORY_{}: {} points, {bytes} bytes, {:.2} s",
-            m.arm,
-            m.num_points,
-            m.time_s.last().unwrap()
-        );
-        assert!(bytes < 150_000, "{bytes} bytes");
-    }
-    let msg = crate::messages::execution_plan(1, &plan, 0);
-    eprintln!(
-        "TMA_EXECUTION_PLAN: {} steps, {} bytes",
-        msg.num_steps,
-        msg.encode().unwrap().len()
-    );
-    for (name, _, t) in &d.arms {
-        let a = plan.arms.iter().find(|a| &a.arm == name).unwrap();
-        for (g, e) in d.gripper.iter().filter(|g| &g.arm == name).zip(&a.gripper) {
-            let (p, q) = (t.position(g.at_s), t.position(e.time_s));
-            let moved = p
-                .iter()
-                .zip(&q)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0, f64::max);
-            assert!(
-                moved < 1e-6,
-                "{name}: {:?} of piece {} at {:.2} s is {moved} rad from its pose",
-                g.action,
-                g.piece,
-                g.at_s
-            );
-        }
-    }
 }

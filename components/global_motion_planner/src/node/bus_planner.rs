@@ -1,18 +1,20 @@
 //! [`BusPlanner`]: the motion planner processes as the GMP's [`ArmPlanner`],
 //! over LCM: one `TMA_PLAN_REQUEST_<ARM>` (`tma.plan_request_t`, one
 //! `motion_segment_t` made from [`motion_for`]) per motion, answered on
-//! `TMA_PLAN_<ARM>` (`tma.plan_t`) and matched by `request_id`.
+//! `TMA_PLAN_<ARM>` (`tma.plan_t`) and matched by `request_id`. (Its test
+//! against a real motion planner service is in `tma-cli`'s pipeline, which
+//! runs the motion planners in process.)
 //!
 //! The planner has its own LCM instance (so waiting for a plan never takes
 //! messages from the node's loop). A planner that does not answer within the
 //! timeout, an error reply, or a malformed reply is a [`GmpError::Planning`]
-//! naming the arm and the motion. Wrap it in a [`crate::CachedPlanner`]: the
+//! naming the arm and the motion. Wrap it in a
+//! [`crate::planner::cache::CachedPlanner`]: the
 //! trajectories come back bit-exact, so a cached end configuration keys the
 //! next motion as in process.
 
 use crate::error::{GmpError, Result};
-use crate::mp_planner::motion_for;
-use crate::planner::{ArmPlanner, Goal};
+use crate::planner::{motion_for, ArmPlanner, Goal};
 use std::collections::HashMap;
 use std::sync::mpsc::Receiver;
 use std::sync::Mutex;
@@ -22,8 +24,8 @@ use tma_bus::{BusError, Lcm, Received};
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::{Arm, Cell, JointVector};
 use tma_lcmtypes::{channels, tma};
-use tma_motion_planner::service::{pose_from_frame, trajectory_from_msg};
-use tma_motion_planner::Motion;
+use tma_wire::convert::trajectory_from_msg;
+use tma_wire::motion::motion_segment;
 
 /// The plan request for one motion of `arm` from `from` to `goal`.
 pub fn plan_request(
@@ -37,39 +39,13 @@ pub fn plan_request(
         Goal::Pick(p) | Goal::Place(p) => p.id as i32,
         _ => -1,
     };
-    let identity = tma::Pose {
-        position: [0.0; 3],
-        quaternion: [1.0, 0.0, 0.0, 0.0],
-    };
-    let (kind, target, target_q, carrying) = match motion_for(cell, goal) {
-        Motion::ToPick(f) => (
-            tma::MotionSegment::KIND_TO_PICK,
-            pose_from_frame(&f),
-            [0.0; 7],
-            false,
-        ),
-        Motion::ToPlace(f) => (
-            tma::MotionSegment::KIND_TO_PLACE,
-            pose_from_frame(&f),
-            [0.0; 7],
-            true,
-        ),
-        Motion::ToHome => (tma::MotionSegment::KIND_TO_HOME, identity, [0.0; 7], false),
-        Motion::ToJoints(q) => (tma::MotionSegment::KIND_TO_JOINTS, identity, q, false),
-    };
     tma::PlanRequest {
         utime: now_utime(),
         request_id,
         arm: arm.to_string(),
         start_q: *from,
         num_segments: 1,
-        segments: vec![tma::MotionSegment {
-            kind,
-            piece_id,
-            target,
-            target_q,
-            carrying,
-        }],
+        segments: vec![motion_segment(&motion_for(cell, goal), piece_id)],
     }
 }
 
@@ -188,7 +164,3 @@ impl ArmPlanner for BusPlanner<'_> {
             })
     }
 }
-
-#[cfg(test)]
-#[path = "bus_planner_tests.rs"]
-mod tests;

@@ -8,64 +8,12 @@
 //! t = 0: the rounds are executed together, one after the other.
 
 use crate::error::{GmpError, Result};
-use crate::plan::GripperAction;
+use crate::plan::motion::{GripperAction, Motion};
 use crate::planner::{ArmPlanner, Goal};
 use crate::task::{PieceId, PieceTask, TaskSequence};
-use serde::Serialize;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::trajectory_pair::ArmMotion;
 use tma_cell::{Arm, Cell, JointVector};
-
-/// What a motion segment does (as named in plans and summaries).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Motion {
-    /// To the pick of a piece (the gripper closes at its end).
-    ToPick {
-        /// The piece.
-        piece: PieceId,
-    },
-    /// To the place of a piece, carrying it (the gripper opens at its end).
-    ToPlace {
-        /// The piece.
-        piece: PieceId,
-    },
-    /// Back to the home configuration.
-    ToHome,
-    /// Part of a round's planned motion, from one time of it to another (the
-    /// hybrid strategy's move to and from the safe point, re-timed to stop and
-    /// start at rest).
-    Partial {
-        /// The round (0-based).
-        round: usize,
-        /// Start, s into the round's planned trajectory.
-        from_s: f64,
-        /// End, s into it.
-        to_s: f64,
-    },
-    /// The parallel strategy's slave move beside the master, or a retreat.
-    Aside {
-        /// Why and where (e.g. `beside left at 0.30 m along x`).
-        note: String,
-    },
-    /// Standing still.
-    Wait {
-        /// Why.
-        reason: String,
-    },
-}
-
-impl Motion {
-    /// The gripper action at the end of the motion, if any: `Some(true)` closes on
-    /// the piece, `Some(false)` opens.
-    pub fn gripper_at_end(&self) -> Option<(bool, PieceId)> {
-        match self {
-            Motion::ToPick { piece } => Some((true, *piece)),
-            Motion::ToPlace { piece } => Some((false, *piece)),
-            _ => None,
-        }
-    }
-}
 
 /// One planned segment: what it does and its trajectory from t = 0.
 #[derive(Clone, Debug)]
@@ -127,16 +75,8 @@ impl RoundMotion {
     pub fn events(&self) -> Vec<(f64, GripperAction, PieceId)> {
         let mut out = Vec::new();
         for (s, (_, end)) in self.segments.iter().zip(self.segment_times()) {
-            if let Some((close, p)) = s.motion.gripper_at_end() {
-                out.push((
-                    end,
-                    if close {
-                        GripperAction::Close
-                    } else {
-                        GripperAction::Open
-                    },
-                    p,
-                ));
+            if let Some((action, p)) = s.motion.gripper_at_end() {
+                out.push((end, action, p));
             }
         }
         out

@@ -2,9 +2,10 @@
 //! stops and starts at rest — what the hybrid strategy needs to stop both
 //! arms at the safe point and finish from there.
 //!
-//! * [`prefix`] / [`suffix`] / [`reversed`]: exact pieces of a trajectory
-//!   (a cubic Hermite segment restricted to a sub-interval is the Hermite
-//!   segment of its end values, so the cut is exact).
+//! * [`prefix`] / [`suffix`]: exact pieces of a trajectory (a cubic Hermite
+//!   segment restricted to a sub-interval is the Hermite segment of its end
+//!   values, so the cut is exact); a trajectory run backwards is
+//!   [`JointTrajectory::reversed`].
 //! * [`stop_together`]: several trajectories followed on `[0, s]` under one
 //!   common time warp `g` that ends at rest: `g(t) = t` until `t₀`, then
 //!   `g' = 1 − (t − t₀)/D` falls linearly to 0, `g(t₀ + D) = s`. Because the
@@ -56,22 +57,6 @@ fn window(t: &JointTrajectory, a: f64, b: f64) -> JointTrajectory {
     out.push(at(b));
     JointTrajectory::new(out)
         .unwrap_or_else(|_| JointTrajectory::hold(t.position(a), 0.0).shifted(a))
-}
-
-/// The trajectory run backwards: at time `x` it is where `t` is at `end − x`.
-pub fn reversed(t: &JointTrajectory) -> JointTrajectory {
-    let (t0, t1) = (t.start_time(), t.end_time());
-    let samples = t
-        .samples()
-        .iter()
-        .rev()
-        .map(|s| TrajectorySample {
-            t: t1 - s.t,
-            q: s.q,
-            qd: s.qd.map(|v| -v),
-        })
-        .collect();
-    JointTrajectory::new(samples).unwrap_or_else(|_| JointTrajectory::hold(t.position(t0), 0.0))
 }
 
 /// Time to bring joint speeds `qd` of `arm` to rest (or up from rest) with a
@@ -283,7 +268,7 @@ mod tests {
             };
             assert!(gap(&cut, &t.position(x)) < 1e-12, "at {x}");
         }
-        let r = reversed(&t);
+        let r = t.reversed();
         assert!(gap(&r.position(0.3), &t.position(t.end_time() - 0.3)) < 1e-12);
     }
 

@@ -13,25 +13,22 @@
 //!   "timings": { "gmp_ms": 3.1, "rounds_ms": 1.2, "strategy_ms": 1.9 } }
 //! ```
 
-use crate::plan::{ExecutionPlan, GripperEvent, Resolution, Strategy};
-use crate::rounds::Motion;
-use crate::safe_point::SafePointSearch;
-use crate::strategy::{Planned, StrategyOptions};
+use crate::plan::motion::Motion;
+use crate::plan::timeline::GripperEvent;
+use crate::plan::{ExecutionPlan, Resolution};
+use crate::strategy::plan_sequence::{Planned, StrategyOptions};
+use crate::strategy::safe_point::SafePointSearch;
+use crate::strategy::Strategy;
+use crate::verify::PredictedCollision;
 use serde::Serialize;
 
-/// One predicted collision and how the strategy resolved it.
+/// One predicted collision and how the strategy resolved it (in JSON the
+/// collision's fields, then `resolved`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RoundPrediction {
-    /// The round (0-based).
-    pub round: usize,
-    /// The two arms.
-    pub arms: (String, String),
-    /// First contact, s into the round.
-    pub time_s: f64,
-    /// Smallest distance over the contact, m.
-    pub min_distance_m: f64,
-    /// Nearest links.
-    pub links: (String, String),
+    /// The collision simultaneous execution would have had.
+    #[serde(flatten)]
+    pub collision: PredictedCollision,
     /// How it was resolved.
     pub resolved: Option<Resolution>,
 }
@@ -111,11 +108,7 @@ impl PlanSummary {
             .zip(&p.resolutions)
             .filter_map(|(c, res)| {
                 c.as_ref().map(|c| RoundPrediction {
-                    round: c.round,
-                    arms: c.arms.clone(),
-                    time_s: c.time_s,
-                    min_distance_m: c.min_distance_m,
-                    links: c.links.clone(),
+                    collision: c.clone(),
                     resolved: res.clone(),
                 })
             })
@@ -174,14 +167,15 @@ impl PlanSummary {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::SimplePlanner;
+    use crate::planner::simple::SimplePlanner;
     use crate::scenario::{sequence, Sharing};
-    use crate::strategy::plan_sequence;
+    use crate::strategy::plan_sequence::plan_sequence;
 
     #[test]
     fn the_json_has_what_tma_plan_prints() {
-        let Some(cell) = crate::bench::committed_cell() else {
-            panic!("committed cell does not load")
+        let cell = match crate::bench::committed_cell() {
+            Ok(c) => c,
+            Err(e) => panic!("{e}"),
         };
         let planner = SimplePlanner::new(&cell);
         let opts = StrategyOptions::default();

@@ -7,16 +7,15 @@
 //! the motion planners assume; the planar pose is their x, y and yaw. Every
 //! error names the field, e.g. `pieces[1].pick.orientation`.
 
-use crate::plan::Strategy;
-use crate::safe_point::SafePointSearch;
-use crate::strategy::StrategyOptions;
+use crate::strategy::plan_sequence::StrategyOptions;
+use crate::strategy::safe_point::SafePointSearch;
+use crate::strategy::Strategy;
 use crate::task::{PieceId, PieceTask, TaskSequence};
 use std::collections::{HashMap, HashSet};
 use tma_cell::simple_round::PlanarPose;
 use tma_cell::Cell;
 use tma_lcmtypes::tma;
-use tma_motion_planner::service::frame_from_pose;
-use tma_motion_planner::PlanError;
+use tma_wire::convert::{frame_from_pose, FieldError};
 
 /// How far a grasp's height may be from the cell's grasp height, m.
 pub const HEIGHT_TOLERANCE_M: f64 = 0.01;
@@ -61,8 +60,7 @@ pub fn planar_pose(
     let bad = |f: String, r: String| Err((f, r));
     let frame = match frame_from_pose(p, field) {
         Ok(f) => f,
-        Err(PlanError::InvalidInput { field, reason }) => return bad(field, reason),
-        Err(e) => return bad(field.to_string(), e.to_string()),
+        Err(FieldError { field, reason }) => return bad(field, reason),
     };
     // The tool's approach axis (third column) must point down; yaw from the first column.
     let tilt = (-frame.r[(2, 2)]).clamp(-1.0, 1.0).acos();
@@ -224,5 +222,5 @@ pub fn sequence_of(
 }
 
 #[cfg(test)]
-#[path = "tasks_tests.rs"]
+#[path = "task_request_tests.rs"]
 mod tests;

@@ -13,19 +13,21 @@
 //!    second arm's trajectory *reversed* against the first arm's end pose
 //!    gives the last contact time `τ`, and (3) holds exactly for `s > τ`.
 //!
-//! The search ([`crate::safe_point`]) walks the candidates from the end
+//! The search ([`crate::strategy::safe_point`]) walks the candidates from the end
 //! (latest) back to the start. "Nearer its target" is the arm with less of
 //! its round left at `t_c`; if no candidate is safe in that order the other
 //! order is tried. Stopping at `s` and starting again re-times both
-//! trajectories ([`crate::retime`]); the final plan is verified as a whole.
+//! trajectories ([`crate::strategy::retime`]); the final plan is verified as a whole.
 
 use crate::error::Result;
-use crate::plan::{ArmTimeline, ExecutionPlan, Resolution, Strategy};
+use crate::plan::rounds::{RoundMotion, RoundPlan};
+use crate::plan::timeline::ArmTimeline;
+use crate::plan::{ExecutionPlan, Resolution};
 use crate::planner::ArmPlanner;
-use crate::retime::{reversed, start_from, stop_together};
-use crate::rounds::{RoundMotion, RoundPlan};
-use crate::safe_point::{search, SafePointSearch};
-use crate::simultaneous::run_rounds;
+use crate::strategy::retime::{start_from, stop_together};
+use crate::strategy::safe_point::{search, SafePointSearch};
+use crate::strategy::simultaneous::{nearer_first, run_rounds};
+use crate::strategy::Strategy;
 use crate::verify::PredictedCollision;
 use tma_cell::trajectory_pair::still::StillArm;
 use tma_cell::trajectory_pair::ArmMotion;
@@ -85,7 +87,7 @@ impl<'a> SafePointPredicate<'a> {
             &first.trajectory.end(),
             first.is_carrying(end).then_some(&piece),
         );
-        let rev = reversed(&second.trajectory);
+        let rev = second.trajectory.reversed();
         let t2 = second.trajectory.end_time();
         let rev_carry: Vec<(f64, f64)> = second
             .carrying
@@ -126,16 +128,6 @@ impl<'a> SafePointPredicate<'a> {
         self.cell
             .check_against_still(&self.first.view(self.cell), window, &parked, &opts)
             .is_clear()
-    }
-}
-
-/// The arm (0 or 1) with less of its round left at `t`: "nearer its target".
-pub fn nearer_first(pair: &[RoundMotion; 2], t: f64) -> usize {
-    let left = |k: usize| pair[k].duration() - t;
-    if left(0) <= left(1) {
-        0
-    } else {
-        1
     }
 }
 
@@ -188,13 +180,13 @@ fn push_at_safe_point(
         .collect();
     let (together, warp) = stop_together(cell, &views, s);
     for (k, t) in together.into_iter().enumerate() {
-        arms[k].push_part(&pair[k], r, (-1.0, s), t, &warp);
+        arms[k].push_part(&pair[k], r, (-1.0, s), t, |x| warp.inverse(x));
     }
     let (f, g) = (sp.first, 1 - sp.first);
     for (k, other) in [(f, g), (g, f)] {
         let m = &pair[k];
         let (t, w) = start_from(cell, &cell.arms[m.arm], &m.trajectory, s);
-        arms[k].push_part(m, r, (s, m.duration()), t, &w);
+        arms[k].push_part(m, r, (s, m.duration()), t, |x| w.inverse(x));
         let end = arms[k].end_s();
         arms[other].wait_until(end, "the other arm finishes its round alone");
     }
@@ -203,7 +195,7 @@ fn push_at_safe_point(
 /// The hybrid plan of `rounds`. A round with no safe point in either order
 /// (the waiting arm blocks the other at every candidate, `s = 0` included)
 /// runs one arm after the other, the waiting one parked if it blocks
-/// ([`crate::solo`]).
+/// ([`crate::strategy::solo`]).
 pub fn hybrid(
     cell: &Cell,
     planner: &dyn ArmPlanner,

@@ -1,17 +1,19 @@
 //! What the GMP process publishes, built from the library's results with no
-//! I/O: [`feedback`] (`TMA_SEQUENCE_FEEDBACK` from a [`Verdict`]),
+//! I/O: [`feedback`] (`TMA_SEQUENCE_FEEDBACK` from a [`Verdict`], a
+//! collision through its bus form, `From<&PredictedCollision>`),
 //! [`execution_plan`] (`TMA_EXECUTION_PLAN`) and [`status`]
 //! (`TMA_TASK_STATUS`); [`publish_logged`] sends one and logs a failure
 //! instead of ending the node.
 
 use crate::error::Result;
-use crate::plan::{ExecutionPlan, GripperAction, Strategy};
-use crate::rounds::Motion;
-use crate::verify::Verdict;
+use crate::plan::motion::{GripperAction, Motion};
+use crate::plan::ExecutionPlan;
+use crate::strategy::Strategy;
+use crate::verify::{PredictedCollision, Verdict};
 use tma_bus::runtime::now_utime;
 use tma_bus::{BusError, Lcm};
 use tma_lcmtypes::{tma, Message};
-use tma_motion_planner::service::trajectory_to_msg;
+use tma_wire::convert::trajectory_to_msg;
 
 /// Publishes `msg` on `channel`; a failure is logged (channel and error) and
 /// returned, so the node goes on and the caller decides what it means.
@@ -25,6 +27,26 @@ pub fn publish_logged<M: Message>(
     })
 }
 
+/// The bus form of a collision, `sequence_feedback_t`'s collision fields:
+/// round, arms, links, time, and the distance **clamped at 0** — on the bus
+/// `min_distance_m` is ≥ 0, while in process (a [`PredictedCollision`], the
+/// TP's record of it, every report) it is negative when the capsules
+/// overlap. The other fields are left at their defaults.
+impl From<&PredictedCollision> for tma::SequenceFeedback {
+    fn from(c: &PredictedCollision) -> Self {
+        tma::SequenceFeedback {
+            round: c.round as i32,
+            arm_a: c.arms.0.clone(),
+            arm_b: c.arms.1.clone(),
+            link_a: c.links.0.clone(),
+            link_b: c.links.1.clone(),
+            time_s: c.time_s,
+            min_distance_m: c.min_distance_m.max(0.0),
+            ..Default::default()
+        }
+    }
+}
+
 /// The feedback on candidate `iteration` of `request_id`: the verdict, or
 /// `error` when verification could not run.
 pub fn feedback(
@@ -33,29 +55,27 @@ pub fn feedback(
     verdict: &Result<Verdict>,
     check_ms: f64,
 ) -> tma::SequenceFeedback {
-    let mut fb = tma::SequenceFeedback {
+    let fb = match verdict {
+        Err(e) => tma::SequenceFeedback {
+            round: -1,
+            error: e.to_string(),
+            ..Default::default()
+        },
+        Ok(Verdict::Free { closest_m }) => tma::SequenceFeedback {
+            round: -1,
+            collision_free: true,
+            min_distance_m: *closest_m,
+            ..Default::default()
+        },
+        Ok(Verdict::Collision(c)) => c.into(),
+    };
+    tma::SequenceFeedback {
         utime: now_utime(),
         request_id,
         iteration,
-        round: -1,
         check_ms,
-        ..Default::default()
-    };
-    match verdict {
-        Err(e) => fb.error = e.to_string(),
-        Ok(Verdict::Free { closest_m }) => {
-            fb.collision_free = true;
-            fb.min_distance_m = *closest_m;
-        }
-        Ok(Verdict::Collision(c)) => {
-            fb.round = c.round as i32;
-            (fb.arm_a, fb.arm_b) = c.arms.clone();
-            (fb.link_a, fb.link_b) = c.links.clone();
-            fb.time_s = c.time_s;
-            fb.min_distance_m = c.min_distance_m.max(0.0);
-        }
+        ..fb
     }
-    fb
 }
 
 /// A task-request error as feedback (the request is unknown or its sequence bad).
@@ -200,7 +220,6 @@ pub fn status(
 mod tests {
     use super::*;
     use crate::error::GmpError;
-    use crate::verify::PredictedCollision;
 
     #[test]
     fn feedback_carries_the_first_collision_or_the_error() {

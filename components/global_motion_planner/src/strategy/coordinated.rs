@@ -16,11 +16,14 @@
 //! it stopped anyway.
 
 use crate::error::Result;
-use crate::plan::{ArmTimeline, ExecutionPlan, Resolution, Strategy};
+use crate::plan::motion::Motion;
+use crate::plan::rounds::{RoundMotion, RoundPlan};
+use crate::plan::timeline::ArmTimeline;
+use crate::plan::{ExecutionPlan, Resolution};
 use crate::planner::ArmPlanner;
-use crate::retime::{prefix, suffix, Warp};
-use crate::rounds::{RoundMotion, RoundPlan};
-use crate::simultaneous::run_rounds;
+use crate::strategy::retime::{prefix, suffix, Warp};
+use crate::strategy::simultaneous::run_rounds;
+use crate::strategy::Strategy;
 use crate::verify::{check_pair, PredictedCollision};
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::trajectory_pair::ArmMotion;
@@ -149,42 +152,32 @@ pub fn find_delay(
 fn push_delayed(arm: &mut ArmTimeline, m: &RoundMotion, r: usize, d: &Delay) {
     let t = &m.trajectory;
     let head = prefix(t, d.at_s);
-    arm.push_part(
-        m,
-        r,
-        (-1.0, d.at_s),
-        head,
-        &Warp {
-            t0: d.at_s,
-            d: 0.0,
-            g0: d.at_s,
-            stopping: true,
-        },
-    );
+    let stop = Warp {
+        t0: d.at_s,
+        d: 0.0,
+        g0: d.at_s,
+        stopping: true,
+    };
+    arm.push_part(m, r, (-1.0, d.at_s), head, |x| stop.inverse(x));
     arm.push(
-        crate::rounds::Motion::Wait {
+        Motion::Wait {
             reason: format!("coordination delay of {:.2} s", d.delay_s),
         },
         JointTrajectory::hold(t.position(d.at_s), d.delay_s),
         &[],
     );
     let tail = suffix(t, d.at_s);
-    arm.push_part(
-        m,
-        r,
-        (d.at_s, m.duration()),
-        tail,
-        &Warp {
-            t0: 0.0,
-            d: 0.0,
-            g0: d.at_s,
-            stopping: false,
-        },
-    );
+    let start = Warp {
+        t0: 0.0,
+        d: 0.0,
+        g0: d.at_s,
+        stopping: false,
+    };
+    arm.push_part(m, r, (d.at_s, m.duration()), tail, |x| start.inverse(x));
 }
 
 /// The coordinated plan of `rounds`. A round no delay clears runs one arm
-/// after the other, the waiting one parked if it blocks ([`crate::solo`]).
+/// after the other, the waiting one parked if it blocks ([`crate::strategy::solo`]).
 pub fn coordinated(
     cell: &Cell,
     planner: &dyn ArmPlanner,

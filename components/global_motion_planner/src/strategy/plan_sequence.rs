@@ -1,17 +1,19 @@
 //! The strategy entry point: a sequence in, a verified [`ExecutionPlan`] out.
 //!
 //! [`plan_sequence`] asks the planner for every round ([`plan_rounds`]), then
-//! runs the chosen strategy; [`execute`] does the second step on rounds
-//! already planned (CR-BILP's verification has planned them).
+//! runs the chosen strategy; [`plan_strategy`] does the second step on
+//! rounds already planned (CR-BILP's verification has planned them).
+//! Executing a plan on the bridges is `crate::execution::execute`.
 
-use crate::coordinated::{coordinated, CoordinationOptions};
 use crate::error::Result;
-use crate::hybrid::{hybrid, SafePointOptions};
-use crate::parallel::{parallel, ParallelOptions};
-use crate::plan::{ExecutionPlan, Strategy};
+use crate::plan::rounds::{plan_rounds, RoundPlan};
+use crate::plan::ExecutionPlan;
 use crate::planner::ArmPlanner;
-use crate::rounds::{plan_rounds, RoundPlan};
-use crate::sequential::sequential;
+use crate::strategy::coordinated::{coordinated, CoordinationOptions};
+use crate::strategy::hybrid::{hybrid, SafePointOptions};
+use crate::strategy::parallel::{parallel, ParallelOptions};
+use crate::strategy::sequential::sequential;
+use crate::strategy::Strategy;
 use crate::task::TaskSequence;
 use std::time::Instant;
 use tma_cell::Cell;
@@ -27,8 +29,8 @@ pub struct StrategyOptions {
     pub parallel: ParallelOptions,
 }
 
-/// Runs `strategy` on planned rounds.
-pub fn execute(
+/// Runs `strategy` on planned rounds: the timed plan of both arms.
+pub fn plan_strategy(
     cell: &Cell,
     planner: &dyn ArmPlanner,
     rounds: &RoundPlan,
@@ -66,7 +68,7 @@ pub fn plan_sequence(
     let rounds = plan_rounds(cell, seq, planner)?;
     let rounds_ms = t.elapsed().as_secs_f64() * 1e3;
     let t = Instant::now();
-    let plan = execute(cell, planner, &rounds, strategy, opts)?;
+    let plan = plan_strategy(cell, planner, &rounds, strategy, opts)?;
     Ok(Planned {
         plan,
         rounds_ms,

@@ -4,22 +4,25 @@
 //! The bridges replace a running trajectory with a new one and refuse one
 //! that does not start where the arm is, so the exact timing of the two arms
 //! comes from sending each arm ONE trajectory for its whole timeline
-//! ([`crate::ArmTimeline::trajectory`]: segments joined, waits as holds),
+//! ([`crate::plan::timeline::ArmTimeline::trajectory`]: segments joined, waits as holds),
 //! both with the same `start_utime` (bridge clock, µs) = bridge time + a
 //! lead. Gripper commands are sent when the bridge clock reaches them: a
 //! close belongs to the end of a to-pick, which ends with the motion
 //! planner's grasp dwell, so it goes at event − grasp dwell / 2, while the
 //! arm stands at the grasp; an open likewise inside the release dwell.
 
-use crate::plan::{ExecutionPlan, GripperAction};
+use crate::plan::motion::GripperAction;
+use crate::plan::ExecutionPlan;
 use crate::task::PieceId;
 use tma_bus::runtime::now_utime;
 use tma_cell::trajectory::JointTrajectory;
+use tma_cell::Cell;
 use tma_lcmtypes::{channels, tma};
-use tma_motion_planner::service::trajectory_to_msg;
+use tma_wire::convert::trajectory_to_msg;
 
-/// The dwells the motion planners end a to-pick and a to-place with, s
-/// (`tma_motion_planner::PlannerConfig::{grasp_dwell_s, release_dwell_s}`).
+/// The dwells the motion planners end a to-pick and a to-place with, s: the
+/// cell file's `[motion] grasp_dwell_s` and `release_dwell_s`, which the
+/// motion planners read too.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dwells {
     /// At a pick, s.
@@ -28,12 +31,12 @@ pub struct Dwells {
     pub release_s: f64,
 }
 
-impl Default for Dwells {
-    fn default() -> Self {
-        let c = tma_motion_planner::PlannerConfig::default();
+impl Dwells {
+    /// The dwells of `cell`'s file.
+    pub fn from_cell(cell: &Cell) -> Self {
         Self {
-            grasp_s: c.grasp_dwell_s,
-            release_s: c.release_dwell_s,
+            grasp_s: cell.config.grasp_dwell_s,
+            release_s: cell.config.release_dwell_s,
         }
     }
 }
@@ -149,7 +152,7 @@ impl Dispatch {
     }
 
     /// The ids of the plan's gripper commands (only the opens with `opens_only`),
-    /// which a [`crate::monitor::Monitor`] watches for.
+    /// which a [`crate::execution::monitor::Monitor`] watches for.
     pub fn command_ids(&self, opens_only: bool) -> Vec<i64> {
         self.gripper
             .iter()

@@ -1,4 +1,14 @@
-//! Executing a plan on the bridges over the bus: reads the bridge clock from
+//! Executing a plan on the bridges: what is sent, when, and how it is
+//! watched.
+//!
+//! * [`dispatch`]: [`dispatch::Dispatch`], the messages of one plan on the
+//!   bridge clock — one trajectory per arm for its whole timeline, gripper
+//!   commands inside the motion planners' dwells ([`dispatch::Dwells`]); no I/O.
+//! * [`monitor`]: [`monitor::Monitor`], the watch that says when to stop
+//!   (silent bridge, refusal, tracking error, gripper fault); no I/O.
+//! * Here, [`execute`]: the two on the bus.
+//!
+//! [`execute`] reads the bridge clock from
 //! `ARM_STATUS_<ARM>`, publishes `TMA_EXECUTION_PLAN`, sends the
 //! [`Dispatch`] (one trajectory per arm, gripper commands as the clock
 //! reaches them), follows it with a [`Monitor`] and reports
@@ -10,11 +20,14 @@
 //! logged; a trajectory or gripper command that could not be sent stops the
 //! run like any other failure.
 
-use crate::dispatch::{hold, Dispatch, Dwells};
-use crate::messages::{execution_plan, publish_logged, status, Progress};
-use crate::monitor::{Failure, Monitor};
+pub mod dispatch;
+pub mod monitor;
+
+use crate::execution::dispatch::{hold, Dispatch, Dwells};
+use crate::execution::monitor::{Failure, Monitor};
+use crate::node::messages::{execution_plan, publish_logged, status, Progress};
+use crate::node::readiness::BridgeReadiness;
 use crate::plan::ExecutionPlan;
-use crate::readiness::BridgeReadiness;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
@@ -31,8 +44,6 @@ pub struct ExecOptions {
     pub tracking_tolerance_rad: f64,
     /// Bridge time between dispatch and the plan's start, s.
     pub lead_s: f64,
-    /// The motion planners' dwells (where the gripper commands go).
-    pub dwells: Dwells,
     /// How often progress is published (wall).
     pub progress_every: Duration,
 }
@@ -43,7 +54,6 @@ impl Default for ExecOptions {
             bridge_timeout: Duration::from_secs(2),
             tracking_tolerance_rad: 0.1,
             lead_s: 0.5,
-            dwells: Dwells::default(),
             progress_every: Duration::from_millis(500),
         }
     }
@@ -145,13 +155,15 @@ fn hold_all(b: &Bridges, positions: &[(String, Vec<f64>)], first_id: i64) {
     }
 }
 
-/// Executes `plan` of task `request_id` (see the module docs); `base` carries
-/// the planning time and piece count into the progress reports.
+/// Executes `plan` of task `request_id` (see the module docs), its gripper
+/// commands inside `dwells`; `base` carries the planning time and piece
+/// count into the progress reports.
 pub fn execute(
     b: &mut Bridges,
     request_id: i64,
     plan: &ExecutionPlan,
     opts: &ExecOptions,
+    dwells: Dwells,
     base: &Progress,
 ) -> Result<Executed, BusError> {
     let arms: Vec<String> = plan.arms.iter().map(|a| a.arm.clone()).collect();
@@ -180,7 +192,7 @@ pub fn execute(
     let start_s = now_s + opts.lead_s;
     out.start_s = start_s;
     let first_id = now_utime();
-    let mut dispatch = Dispatch::new(plan, start_s, opts.dwells, first_id);
+    let mut dispatch = Dispatch::new(plan, start_s, dwells, first_id);
     let mut monitor = Monitor::new(
         &dispatch.arms,
         start_s,

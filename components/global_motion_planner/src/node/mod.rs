@@ -1,4 +1,19 @@
-//! The GMP process's loop: learns tasks from `TMA_TASK_REQUEST` (by
+//! The GMP process on the bus.
+//!
+//! * Here, [`run`]: the process's loop (below).
+//! * [`task_request`]: a task from `TMA_TASK_REQUEST` and a sequence of it
+//!   from `TMA_SEQUENCE`, every error naming its field.
+//! * [`bus_planner`]: [`bus_planner::BusPlanner`], the motion planner
+//!   processes as the GMP's `ArmPlanner` (`TMA_PLAN_REQUEST_<ARM>` →
+//!   `TMA_PLAN_<ARM>`).
+//! * [`readiness`]: [`readiness::BridgeReadiness`], whether the bridges take
+//!   trajectories now.
+//! * [`messages`]: what the process publishes (feedback, execution plan,
+//!   task status), built with no I/O.
+//!
+//! Executing a plan is `crate::execution`.
+//!
+//! [`run`] learns tasks from `TMA_TASK_REQUEST` (by
 //! `request_id`), answers `TMA_SEQUENCE` candidates with
 //! `TMA_SEQUENCE_FEEDBACK`, and plans, publishes and executes final
 //! sequences, reporting in `TMA_TASK_STATUS`. Motions come from the motion
@@ -12,14 +27,22 @@
 //! the node goes on; only a bus that cannot receive ends it. Everything kept
 //! per request is bounded ([`MAX_TASKS`], [`MAX_REFUSED`]).
 
-use crate::bus_planner::BusPlanner;
-use crate::cache::CachedPlanner;
+pub mod bus_planner;
+pub mod messages;
+pub mod readiness;
+pub mod task_request;
+
+use crate::execution::dispatch::Dwells;
 use crate::execution::{execute, Bridges, ExecOptions};
-use crate::messages::{execution_plan, feedback, feedback_error, publish_logged, status, Progress};
-use crate::readiness::BridgeReadiness;
-use crate::strategy::plan_sequence;
-use crate::summary::PlanSummary;
-use crate::tasks::{parse_task, sequence_of, TaskSpec};
+use crate::node::bus_planner::BusPlanner;
+use crate::node::messages::{
+    execution_plan, feedback, feedback_error, publish_logged, status, Progress,
+};
+use crate::node::readiness::BridgeReadiness;
+use crate::node::task_request::{parse_task, sequence_of, TaskSpec};
+use crate::planner::cache::CachedPlanner;
+use crate::strategy::plan_sequence::plan_sequence;
+use crate::verify::summary::PlanSummary;
 use crate::verify::verify_sequence;
 use std::collections::HashMap;
 use std::sync::mpsc::Receiver;
@@ -34,7 +57,8 @@ use tma_lcmtypes::{channels, tma};
 pub struct NodeConfig {
     /// How long to wait for a motion planner's answer to one plan request.
     pub plan_timeout: Duration,
-    /// Execution: bridge timeout, tracking tolerance, lead, dwells.
+    /// Execution: bridge timeout, tracking tolerance, lead (the dwells are
+    /// the cell file's, [`Dwells::from_cell`]).
     pub exec: ExecOptions,
 }
 
@@ -359,7 +383,7 @@ fn final_sequence(
         );
         (None, None)
     } else {
-        let ex = execute(b, id, plan, opts, &p)?;
+        let ex = execute(b, id, plan, opts, Dwells::from_cell(cell), &p)?;
         p.executed_s = ex.executed_s;
         p.pieces_placed = ex.placed as i32;
         (ex.error.clone(), Some(ex))

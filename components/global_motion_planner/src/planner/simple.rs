@@ -1,50 +1,11 @@
-//! [`ArmPlanner`]: what the GMP needs from a per-arm motion planner, and
-//! [`SimplePlanner`], a reference implementation on `tma-cell` alone (IK
+//! [`SimplePlanner`]: a reference [`ArmPlanner`] on `tma-cell` alone — IK
 //! waypoints joined by rest-to-rest joint cubics, as in
-//! [`tma_cell::simple_round`]).
-//!
-//! The GMP plans nothing itself: it asks for one motion at a time (to a
-//! piece's pick, to its place, home, or to a joint target such as the
-//! parallel strategy's aside pose) and coordinates the answers in time. The
-//! trait keeps the GMP independent of how the motion planner works, so the
-//! strategies are tested on [`SimplePlanner`] and run on `tma-motion-planner`.
+//! [`tma_cell::simple_round`] — on which the strategies are tested.
 
 use crate::error::{GmpError, Result};
-use crate::task::PieceTask;
+use crate::planner::{ArmPlanner, Goal};
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::{Arm, Cell, JointVector};
-
-/// Where a motion should end.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Goal<'a> {
-    /// The grasp pose of a piece at its pick pose (gripper open, then closes).
-    Pick(&'a PieceTask),
-    /// The grasp pose of a piece at its place slot (carrying it, then opens).
-    Place(&'a PieceTask),
-    /// The arm's home configuration.
-    Home,
-    /// A joint configuration (the parallel strategy's aside or retreat pose).
-    Joints(JointVector),
-}
-
-impl Goal<'_> {
-    /// A short human name for errors and logs.
-    pub fn describe(&self) -> String {
-        match self {
-            Goal::Pick(p) => format!("the motion to the pick of piece {}", p.id),
-            Goal::Place(p) => format!("the motion to the place of piece {}", p.id),
-            Goal::Home => "the motion home".into(),
-            Goal::Joints(_) => "the motion to a joint target".into(),
-        }
-    }
-}
-
-/// A per-arm motion planner as the GMP uses it.
-pub trait ArmPlanner {
-    /// A trajectory of `arm` from rest at `from` to rest at `goal`, starting
-    /// at t = 0. It must start exactly at `from` and end exactly at the goal.
-    fn plan(&self, arm: &Arm, from: &JointVector, goal: &Goal) -> Result<JointTrajectory>;
-}
 
 /// Reference planner: IK waypoints (lift from a grasp, above the target,
 /// the target) joined by the cell's rest-to-rest cubics at the cell's

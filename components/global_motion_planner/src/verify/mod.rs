@@ -1,7 +1,7 @@
 //! Collision verification of a sequence under simultaneous execution — what
 //! CR-BILP asks the GMP, and the first step of every simultaneous strategy.
 //!
-//! For each round both arms' planned round motions ([`crate::rounds`]) start
+//! For each round both arms' planned round motions ([`crate::plan::rounds`]) start
 //! together at t = 0 and are checked with the cell's conservative trajectory
 //! pair check ([`tma_cell::Cell::check_trajectory_pair`]: links, grippers and
 //! carried pieces, the cell's safety margin, no collision missed between
@@ -12,11 +12,18 @@
 //! most [`DEPTH_MAX_SAMPLES`] samples).
 //!
 //! Entry points: [`verify_rounds`] (first collision), [`predict_rounds`]
-//! (every round), [`verify_sequence`] (plans the rounds first).
+//! (every round), [`verify_sequence`] (plans the rounds first). The record
+//! of a collision is [`PredictedCollision`], in process and in every report;
+//! on the bus it becomes `sequence_feedback_t` (`crate::node::messages`).
+//!
+//! [`summary`]: [`summary::PlanSummary`], the JSON of a verified plan with
+//! its predicted collisions and how each was resolved.
+
+pub mod summary;
 
 use crate::error::Result;
+use crate::plan::rounds::{plan_rounds, RoundMotion, RoundPlan};
 use crate::planner::ArmPlanner;
-use crate::rounds::{plan_rounds, RoundMotion, RoundPlan};
 use crate::task::TaskSequence;
 use serde::Serialize;
 use tma_cell::trajectory_pair::{ArmMotion, PairEvent, PairReport};
@@ -38,7 +45,7 @@ pub struct PredictedCollision {
     /// Time into the round of the first contact (clearance ≤ margin), s.
     pub time_s: f64,
     /// Smallest distance over the contact (≤ margin; negative: the capsules
-    /// overlap), m.
+    /// overlap), m. On the bus it is clamped at 0 (`crate::node::messages`).
     pub min_distance_m: f64,
     /// The nearest links at the deepest point, one per arm (URDF names, or
     /// `carried_piece`).

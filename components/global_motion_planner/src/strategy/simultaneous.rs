@@ -2,15 +2,18 @@
 //! coordinated): rounds one after the other, both arms starting a round
 //! together; a round that is clear runs as planned; a colliding one goes to
 //! the strategy's resolver, and if the resolver has no answer the round runs
-//! one arm after the other ([`crate::solo::round_alone`]). At the end both
-//! arms go home and the plan is verified as a whole.
+//! one arm after the other ([`crate::strategy::solo::round_alone`]). At the end both
+//! arms go home and the plan is verified as a whole. [`nearer_first`] is
+//! which arm of a colliding round goes first (here, and the hybrid's
+//! preferred order).
 
 use crate::error::Result;
-use crate::hybrid::nearer_first;
-use crate::plan::{ArmTimeline, ExecutionPlan, Resolution, Strategy};
+use crate::plan::rounds::{RoundMotion, RoundPlan};
+use crate::plan::timeline::ArmTimeline;
+use crate::plan::{ExecutionPlan, Resolution};
 use crate::planner::ArmPlanner;
-use crate::rounds::{RoundMotion, RoundPlan};
-use crate::solo::{return_home, round_alone};
+use crate::strategy::solo::{return_home, round_alone};
+use crate::strategy::Strategy;
 use crate::verify::{check_round, PredictedCollision};
 use tma_cell::Cell;
 
@@ -73,4 +76,14 @@ pub fn run_rounds(
         a.wait_until(end, "done");
     }
     ExecutionPlan::verified(cell, strategy, arms, predicted, resolutions)
+}
+
+/// The arm (0 or 1) with less of its round left at `t`: "nearer its target".
+pub fn nearer_first(pair: &[RoundMotion; 2], t: f64) -> usize {
+    let left = |k: usize| pair[k].duration() - t;
+    if left(0) <= left(1) {
+        0
+    } else {
+        1
+    }
 }

@@ -2,7 +2,7 @@
 
 use super::*;
 use tma_cell::Frame;
-use tma_motion_planner::service::pose_from_frame;
+use tma_wire::convert::pose_from_frame;
 
 fn cell() -> Cell {
     Cell::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models")).expect("the committed cell")

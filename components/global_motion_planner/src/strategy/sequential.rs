@@ -1,13 +1,15 @@
 //! Sequential strategy: one arm does all its pieces, then the other; the idle
 //! arm waits at home. Never simultaneous, so the only possible collision is
 //! with the waiting arm at home: then it waits at its park pose instead
-//! ([`crate::solo`]).
+//! ([`crate::strategy::solo`]).
 
 use crate::error::Result;
-use crate::plan::{ArmTimeline, ExecutionPlan, Resolution, Strategy};
+use crate::plan::rounds::{RoundMotion, RoundPlan};
+use crate::plan::timeline::ArmTimeline;
+use crate::plan::{ExecutionPlan, Resolution};
 use crate::planner::ArmPlanner;
-use crate::rounds::{RoundMotion, RoundPlan};
-use crate::solo::run_alone;
+use crate::strategy::solo::run_alone;
+use crate::strategy::Strategy;
 use crate::verify::predict_rounds;
 use tma_cell::Cell;
 
@@ -68,7 +70,7 @@ pub fn sequential(
             "the other arm works alone",
         )?;
     }
-    crate::solo::return_home(cell, planner, &mut arms)?;
+    crate::strategy::solo::return_home(cell, planner, &mut arms)?;
     let predicted = predict_rounds(cell, rounds);
     let resolutions = predicted
         .iter()

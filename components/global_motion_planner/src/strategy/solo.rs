@@ -10,14 +10,15 @@
 //! by [`PARK_FOLD_RAD`], which takes the gripper about 0.2 m back from the
 //! shared area; else the arm nearly upright, leaning back — slower to reach,
 //! farther away), and stays there: its next motion is planned again from the
-//! park pose ([`crate::rounds::RoundMotion::from_here`]), so there is no
+//! park pose ([`crate::plan::rounds::RoundMotion::from_here`]), so there is no
 //! way back to check. Home is tried first (an arm at home is usually out of
 //! the way).
 
 use crate::error::{GmpError, Result};
-use crate::plan::ArmTimeline;
+use crate::plan::motion::Motion;
+use crate::plan::rounds::{PlannedSegment, RoundMotion};
+use crate::plan::timeline::ArmTimeline;
 use crate::planner::{ArmPlanner, Goal};
-use crate::rounds::{Motion, PlannedSegment, RoundMotion};
 use crate::verify::check_pair;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::trajectory_pair::ArmMotion;

@@ -1,0 +1,69 @@
+//! Where the GMP's motions come from: the trait [`ArmPlanner`] (what the GMP
+//! needs from a per-arm motion planner), the [`Goal`] of one motion, and
+//! [`motion_for`], the one mapping from a goal to the motion a motion
+//! planner is asked for ([`tma_wire::motion::Motion`], on the bus a
+//! `motion_segment_t`).
+//!
+//! The GMP plans nothing itself: it asks for one motion at a time (to a
+//! piece's pick, to its place, home, or to a joint target such as the
+//! parallel strategy's aside pose) and coordinates the answers in time. The
+//! trait keeps the GMP independent of how the motion planner works, so the
+//! strategies are tested on [`simple::SimplePlanner`] and run on
+//! `tma-motion-planner` (over the bus: `crate::node::bus_planner`; in
+//! process: the CLI's pipeline).
+//!
+//! * [`simple`]: [`simple::SimplePlanner`], a reference implementation on
+//!   `tma-cell` alone.
+//! * [`cache`]: [`cache::CachedPlanner`], every motion planned once per task.
+
+pub mod cache;
+pub mod simple;
+
+use crate::error::Result;
+use crate::task::PieceTask;
+use tma_cell::trajectory::JointTrajectory;
+use tma_cell::{Arm, Cell, JointVector};
+use tma_wire::motion::Motion;
+
+/// Where a motion should end.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Goal<'a> {
+    /// The grasp pose of a piece at its pick pose (gripper open, then closes).
+    Pick(&'a PieceTask),
+    /// The grasp pose of a piece at its place slot (carrying it, then opens).
+    Place(&'a PieceTask),
+    /// The arm's home configuration.
+    Home,
+    /// A joint configuration (the parallel strategy's aside or retreat pose).
+    Joints(JointVector),
+}
+
+impl Goal<'_> {
+    /// A short human name for errors and logs.
+    pub fn describe(&self) -> String {
+        match self {
+            Goal::Pick(p) => format!("the motion to the pick of piece {}", p.id),
+            Goal::Place(p) => format!("the motion to the place of piece {}", p.id),
+            Goal::Home => "the motion home".into(),
+            Goal::Joints(_) => "the motion to a joint target".into(),
+        }
+    }
+}
+
+/// A per-arm motion planner as the GMP uses it.
+pub trait ArmPlanner {
+    /// A trajectory of `arm` from rest at `from` to rest at `goal`, starting
+    /// at t = 0. It must start exactly at `from` and end exactly at the goal.
+    fn plan(&self, arm: &Arm, from: &JointVector, goal: &Goal) -> Result<JointTrajectory>;
+}
+
+/// The motion planner's motion for `goal`: a piece's pick or place is the
+/// top-down grasp pose over its planar pose (the planner may turn it by π).
+pub fn motion_for(cell: &Cell, goal: &Goal) -> Motion {
+    match goal {
+        Goal::Pick(p) => Motion::ToPick(cell.grasp_pose(p.pick.x, p.pick.y, p.pick.yaw)),
+        Goal::Place(p) => Motion::ToPlace(cell.grasp_pose(p.place.x, p.place.y, p.place.yaw)),
+        Goal::Home => Motion::ToHome,
+        Goal::Joints(q) => Motion::ToJoints(*q),
+    }
+}
