@@ -48,11 +48,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(p) = args.names.iter().find(|p| !benches_match(&benches, p)) {
         anyhow::bail!("no benchmark named {p:?}; `tma bench --list` shows them");
     }
+    // A benchmark whose set-up failed is named on stderr, the others still run,
+    // and the command fails at the end.
+    let failed: Vec<tma_bench::SetupError> =
+        benches.iter().filter_map(|b| b.check().err()).collect();
+    for e in &failed {
+        eprintln!("tma bench: {e}");
+    }
+    let failure = || {
+        let names: Vec<&str> = failed.iter().map(|e| e.name).collect();
+        anyhow::anyhow!(
+            "{} benchmark(s) could not be set up: {}",
+            failed.len(),
+            names.join(", ")
+        )
+    };
     if args.list {
         for b in &benches {
             println!("{:<32} {}", b.name, b.what);
         }
-        return Ok(());
+        return if failed.is_empty() {
+            Ok(())
+        } else {
+            Err(failure())
+        };
     }
     let budget = Budget {
         time: Duration::from_millis(args.time_ms),
@@ -64,7 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "name", "median µs", "p10 µs", "p90 µs", "runs"
         );
     }
-    for b in benches.iter_mut() {
+    for b in benches.iter_mut().filter(|b| b.check().is_ok()) {
         let m = measure(b, budget);
         if args.json {
             println!(
@@ -78,7 +97,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
     }
-    Ok(())
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(failure())
+    }
 }
 
 fn benches_match(benches: &[Bench], pattern: &str) -> bool {

@@ -1,20 +1,44 @@
 //! How MuJoCo's `CELL_STATE` is judged: arm–arm contact episodes and which
-//! pieces lie at their place pose. `tma run` ([`crate::run_cmd_watch::Watch`],
-//! on the bus) and `tma experiment --mujoco`
-//! ([`crate::experiment_mujoco`], in process) both judge with [`CellJudge`],
-//! so a run and an experiment row count contacts and placements alike.
+//! pieces lie at their place pose. `tma run` (its `run::watch::Watch`, on the
+//! bus) and `tma experiment --mujoco` (`experiment::mujoco`, in process) both
+//! judge with [`CellJudge`], so a run and an experiment row count contacts
+//! and placements alike.
+//!
+//! A piece is placed ([`is_placed`]) when no arm holds it and it rests within
+//! [`PLACE_TOLERANCE_M`] of its place position and [`PLACE_TOLERANCE_YAW_RAD`]
+//! of its place yaw, the yaw taken modulo the piece's symmetry as the cell
+//! states it ([`Cell::piece_symmetry`], which the grasp uses too): a square
+//! box turned a quarter turn is placed.
 
-use crate::run_cmd_report::ContactEpisode;
+use serde::Serialize;
+use std::f64::consts::PI;
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
-use tma_lcmtypes::tma::{CellState, Contact};
+use tma_lcmtypes::tma::{CellState, Contact, PieceState};
 
-/// A piece counts as placed within this distance of its place pose, m.
+// The judge's tolerances, all of them.
+
+/// A piece counts as placed within this distance of its place pose (the
+/// table-plane position and the resting height together), m.
 pub const PLACE_TOLERANCE_M: f64 = 0.02;
-/// … and within this yaw of it (modulo a half turn: a box looks the same), rad.
-pub const PLACE_TOLERANCE_YAW: f64 = 10.0 * std::f64::consts::PI / 180.0;
+/// … and within this yaw of it, modulo the piece's symmetry ([`yaw_error`]), rad.
+pub const PLACE_TOLERANCE_YAW_RAD: f64 = 10.0 * PI / 180.0;
 /// Before the task, a piece must lie this near its pick pose, m.
 pub const PICK_TOLERANCE_M: f64 = 0.02;
+
+/// One arm–arm contact as MuJoCo reported it: consecutive `CELL_STATE`s with
+/// an arm–arm contact count as one.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ContactEpisode {
+    /// Simulated time of the first message showing it, s.
+    pub sim_time_s: f64,
+    /// The first pair of bodies in contact (model names): one…
+    pub body_a: String,
+    /// … and the other.
+    pub body_b: String,
+    /// Deepest penetration over the episode, m (the bridge reports `−distance`).
+    pub max_depth_m: f64,
+}
 
 /// Where one piece of the task starts and must end (world frame).
 #[derive(Clone, Debug, PartialEq)]
@@ -29,23 +53,53 @@ pub struct Target {
     pub place: [f64; 3],
     /// Height of the piece's centre resting on the table, m.
     pub z: f64,
+    /// How many yaws over a full turn the piece looks the same at
+    /// ([`Cell::piece_symmetry`]: 4 for a square box, 2 for another box).
+    pub symmetry: usize,
 }
 
 /// The targets of `scenario` in `cell`, numbered as on the bus.
 pub fn targets(cell: &Cell, scenario: &Scenario) -> Vec<Target> {
     let z = cell.table_top() + 0.5 * cell.piece_size().z;
+    let symmetry = cell.piece_symmetry();
     scenario
         .pieces
         .iter()
         .enumerate()
         .map(|(i, p)| Target {
-            id: i as i32 + 1,
+            id: tma_wire::bus_piece_id(i),
             name: p.id.clone(),
             pick: [p.pick.x, p.pick.y, p.pick.yaw],
             place: [p.place.x, p.place.y, p.place.yaw],
             z,
+            symmetry,
         })
         .collect()
+}
+
+/// How far yaw `yaw` is from `target` for a piece that looks the same at
+/// `symmetry` yaws over a full turn: |difference| folded into
+/// [0, π / `symmetry`], rad.
+pub fn yaw_error(yaw: f64, target: f64, symmetry: usize) -> f64 {
+    let period = 2.0 * PI / symmetry.max(1) as f64;
+    let r = (yaw - target).rem_euclid(period);
+    r.min(period - r)
+}
+
+/// The yaw (rotation about the vertical) of a (w, x, y, z) quaternion, rad.
+pub fn yaw_of(q: &[f64; 4]) -> f64 {
+    let [w, x, y, z] = *q;
+    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
+}
+
+/// Whether piece `p` lies placed at `t`'s place pose: held by no arm, within
+/// [`PLACE_TOLERANCE_M`] and [`PLACE_TOLERANCE_YAW_RAD`] (modulo the piece's
+/// symmetry).
+pub fn is_placed(t: &Target, p: &PieceState) -> bool {
+    let [x, y, z] = p.pose.position;
+    let d = (x - t.place[0]).hypot(y - t.place[1]).hypot(z - t.z);
+    let yaw_err = yaw_error(yaw_of(&p.pose.quaternion), t.place[2], t.symmetry);
+    p.held_by.is_empty() && d <= PLACE_TOLERANCE_M && yaw_err <= PLACE_TOLERANCE_YAW_RAD
 }
 
 /// The judgement of a stream of `CELL_STATE`s (no I/O).
@@ -135,17 +189,16 @@ impl CellJudge {
         Ok(())
     }
 
-    /// Which pieces lie at their place pose in `c` (resting, not held).
+    /// Which pieces lie at their place pose in `c` ([`is_placed`]).
     pub fn placed(&self, c: &CellState) -> Vec<(i32, bool)> {
         self.targets
             .iter()
             .map(|t| {
-                let ok = c.pieces.iter().find(|p| p.id == t.id).is_some_and(|p| {
-                    let [x, y, z] = p.pose.position;
-                    let d = (x - t.place[0]).hypot(y - t.place[1]).hypot(z - t.z);
-                    let yaw_err = half_turn_error(yaw_of(&p.pose.quaternion) - t.place[2]);
-                    p.held_by.is_empty() && d <= PLACE_TOLERANCE_M && yaw_err <= PLACE_TOLERANCE_YAW
-                });
+                let ok = c
+                    .pieces
+                    .iter()
+                    .find(|p| p.id == t.id)
+                    .is_some_and(|p| is_placed(t, p));
                 (t.id, ok)
             })
             .collect()
@@ -157,14 +210,81 @@ impl CellJudge {
     }
 }
 
-/// The yaw of a (w, x, y, z) quaternion.
-fn yaw_of(q: &[f64; 4]) -> f64 {
-    let [w, x, y, z] = *q;
-    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    use tma_lcmtypes::tma::Pose;
 
-/// |angle| folded into [0, π/2]: the error of a yaw modulo a half turn.
-fn half_turn_error(a: f64) -> f64 {
-    let r = a.rem_euclid(std::f64::consts::PI);
-    r.min(std::f64::consts::PI - r)
+    fn cell() -> Cell {
+        Cell::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models"))
+            .unwrap_or_else(|e| panic!("cell: {e}"))
+    }
+
+    /// `t`'s piece resting at its place pose, turned by `turn` about the vertical.
+    fn at_place_turned(t: &Target, turn: f64) -> CellState {
+        let yaw = t.place[2] + turn;
+        CellState {
+            num_pieces: 1,
+            pieces: vec![PieceState {
+                id: t.id,
+                pose: Pose {
+                    position: [t.place[0], t.place[1], t.z],
+                    quaternion: [(0.5 * yaw).cos(), 0.0, 0.0, (0.5 * yaw).sin()],
+                },
+                held_by: String::new(),
+            }],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn a_square_piece_at_its_slot_turned_a_quarter_turn_is_placed_an_eighth_is_not() {
+        let cell = cell();
+        assert_eq!(
+            cell.piece_symmetry(),
+            4,
+            "the cell's pieces are square boxes"
+        );
+        let scenario = Scenario::random(&cell, 1, 0).unwrap_or_else(|e| panic!("scenario: {e}"));
+        let targets = targets(&cell, &scenario);
+        let t = &targets[0];
+        let judge = CellJudge::new(targets.clone());
+        for turn in [0.0, FRAC_PI_2, -FRAC_PI_2, PI, FRAC_PI_2 + 0.1] {
+            assert_eq!(
+                judge.placed(&at_place_turned(t, turn)),
+                vec![(t.id, true)],
+                "turned {turn} rad"
+            );
+        }
+        for turn in [FRAC_PI_4, -FRAC_PI_4, FRAC_PI_2 + 0.2] {
+            assert_eq!(
+                judge.placed(&at_place_turned(t, turn)),
+                vec![(t.id, false)],
+                "turned {turn} rad"
+            );
+        }
+    }
+
+    #[test]
+    fn a_piece_alike_only_after_a_half_turn_is_not_placed_a_quarter_turn_off() {
+        let cell = cell();
+        let scenario = Scenario::random(&cell, 1, 0).unwrap_or_else(|e| panic!("scenario: {e}"));
+        let mut t = targets(&cell, &scenario).remove(0);
+        t.symmetry = 2;
+        let judge = CellJudge::new(vec![t.clone()]);
+        assert_eq!(judge.placed(&at_place_turned(&t, PI)), vec![(t.id, true)]);
+        assert_eq!(
+            judge.placed(&at_place_turned(&t, FRAC_PI_2)),
+            vec![(t.id, false)]
+        );
+    }
+
+    #[test]
+    fn the_yaw_error_folds_into_half_the_symmetry_period() {
+        assert!((yaw_error(0.5 + PI, 0.5, 2)).abs() < 1e-12);
+        assert!((yaw_error(3.0 * FRAC_PI_4, 0.0, 4) - FRAC_PI_4).abs() < 1e-12);
+        assert!((yaw_error(-0.1, 0.0, 4) - 0.1).abs() < 1e-12);
+        assert!((yaw_error(FRAC_PI_2, 0.0, 2) - FRAC_PI_2).abs() < 1e-12);
+    }
 }

@@ -2,13 +2,13 @@
 //! when it is ready (every process alive, every `ready = true` bridge
 //! `ready` in its `TMA_HEARTBEAT`), and when it stops and starts being so.
 
+use crate::cell_ready::{blockers, Beats, CellReadiness};
+use crate::launch::{Launch, LaunchFile};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tma_cli::cell_ready::{blockers, Beats, CellReadiness};
-use tma_cli::launch::{Launch, LaunchFile};
 use tma_lcmtypes::{channels, tma};
 
 /// Flags of `tma launch`.

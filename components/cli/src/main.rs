@@ -1,14 +1,7 @@
-//! `tma`: the command line of TMA-rs.
+//! `tma`: the command line of TMA-rs. Parsing and dispatch only: every
+//! subcommand's flags and its `run` are in the library (`tma_cli`).
 use clap::{Parser, Subcommand};
-
-mod bench;
-mod launch_cmd;
-mod model_cmd;
-mod plan_cmd;
-mod render_cmd;
-mod run_cmd;
-mod spy;
-mod types;
+use tma_cli::{bench, experiment, launch_cmd, model_cmd, plan_cmd, render_cmd, run, spy, types};
 
 #[derive(Parser)]
 #[command(
@@ -32,7 +25,7 @@ enum Command {
     /// Plan a task in process: estimates, task planner, optionally a GMP strategy.
     Plan(plan_cmd::Args),
     /// The paper's Section 4 experiment in process: tables, CSV and figures.
-    Experiment(tma_cli::experiment::Args),
+    Experiment(experiment::Args),
     /// Render PNG frames of the cell (offscreen) for a scenario.
     Render(render_cmd::Args),
     /// Run the project's benchmarks and print a table of medians.
@@ -42,7 +35,7 @@ enum Command {
     /// Watch the bus: channel, type, count, Hz, undecodable.
     Spy(spy::Args),
     /// Launch the cell, run one pick-and-place task, print its summary and a JSON line.
-    Run(run_cmd::Args),
+    Run(run::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -55,11 +48,11 @@ fn main() -> anyhow::Result<()> {
         Command::Model(a) => model_cmd::run_model(a),
         Command::Scenario(a) => model_cmd::run_scenario(a),
         Command::Plan(a) => plan_cmd::run(a),
-        Command::Experiment(a) => tma_cli::experiment::main(a),
+        Command::Experiment(a) => experiment::run(a),
         Command::Render(a) => render_cmd::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Types => types::run(),
         Command::Spy(a) => spy::run(a),
-        Command::Run(a) => run_cmd::run(a),
+        Command::Run(a) => run::run(a),
     }
 }

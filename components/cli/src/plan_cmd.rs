@@ -1,14 +1,14 @@
 //! `tma plan`: the task planner (and optionally the GMP's strategy) in
 //! process on a scenario file or a seeded random scenario.
 
+use crate::pipeline::report::{human, serde_name};
+use crate::pipeline::{run as run_pipeline, PipelineOptions};
 use anyhow::bail;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use tma_cell::error::CellError;
 use tma_cell::scenario::{Scenario, DEFAULT_PIECES};
 use tma_cell::Cell;
-use tma_cli::pipeline::{run as run_pipeline, PipelineOptions};
-use tma_cli::pipeline_report::{human, serde_name};
 use tma_global_motion_planner::{SafePointSearch, Strategy};
 use tma_task_planner::{Algorithm, Objective};
 

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
 use tma_cli::pipeline::{strategy_options, Task};
-use tma_global_motion_planner::dispatch::{Dispatch, Dwells};
+use tma_global_motion_planner::execution::dispatch::{Dispatch, Dwells};
 use tma_global_motion_planner::execution::ExecOptions;
 use tma_global_motion_planner::{SafePointSearch, Strategy};
 use tma_task_planner::{Algorithm, Objective};
@@ -40,7 +40,7 @@ fn dispatched_trajectories_are_admitted_by_both_bridges_rules() {
                 let planned = session.execute(&plan, strategy, &opts).unwrap();
                 // A controller clock near 0 and a start 0.5 s ahead, as the GMP sends it.
                 let now_s = 3.25;
-                let d = Dispatch::new(&planned.plan, now_s + lead_s, Dwells::default(), 100);
+                let d = Dispatch::new(&planned.plan, now_s + lead_s, Dwells::from_cell(&cell), 100);
                 for (_, msg) in d.trajectories() {
                     let home = cell.arm(&msg.arm).unwrap().home;
                     let ok = admission.admit(&msg, &msg.arm, &home, (now_s * 1e6) as i64);

@@ -3,11 +3,13 @@
 //! closure. Each repetition cycles through 16 instances so the median is not
 //! one lucky task.
 
-use crate::crbilp::{crbilp, Collision, CollisionVerdict};
+use crate::crbilp::crbilp;
 use crate::enumerate;
-use crate::planner::{bilp, rbilp, Objective, Options};
-use crate::problem::Problem;
-use crate::routing::Subtours;
+use crate::milp::Subtours;
+use crate::oracle::{Collision, CollisionVerdict};
+use crate::planner::{bilp, rbilp, Options};
+use crate::problem::{Objective, Problem};
+use crate::sequence::Sequence;
 use crate::space::Space;
 use crate::synthetic::SyntheticCell;
 use tma_bench::Bench;
@@ -69,41 +71,48 @@ fn bench_with(
 
 /// CR-BILP with an oracle that rejects the first `colliding` sequences: the
 /// no-good cuts go into the one HiGHS model, so this is one build and
-/// `colliding + 1` solves (fewer when the task has fewer sequences).
+/// `colliding + 1` solves (fewer when the task has fewer sequences). An
+/// instance whose feasible space or count fails is the benchmark's set-up
+/// error ([`Bench::from_setup`]), reported under its name.
 fn crbilp_bench(name: &'static str, what: &'static str, pieces: usize, colliding: usize) -> Bench {
     let options = Options::default();
-    let problems: Vec<(Problem, usize)> = instances(2, pieces)
+    let problems: Result<Vec<(Problem, usize)>, String> = instances(2, pieces)
         .into_iter()
-        .map(|pb| {
-            let space = Space::new(&pb, true, options.balance).expect("bench instance");
-            let count = enumerate::count(&space, options.enumeration_limit).expect("count");
+        .enumerate()
+        .map(|(i, pb)| {
+            let count = Space::new(&pb, true, options.balance)
+                .and_then(|space| enumerate::count(&space, options.enumeration_limit))
+                .map_err(|e| format!("instance {i}: {e}"))?;
             let expected = (colliding + 1).min(usize::try_from(count).unwrap_or(usize::MAX));
-            (pb, expected)
+            Ok((pb, expected))
         })
         .collect();
-    let mut next = 0usize;
-    Bench::new(name, what, move || {
-        let (pb, expected) = &problems[next % problems.len()];
-        next += 1;
-        let mut checks = 0;
-        let mut oracle = |_: &crate::Sequence| {
-            checks += 1;
-            if checks > colliding {
-                return CollisionVerdict::Free;
+    let run = problems.map(|problems| {
+        let mut next = 0usize;
+        move || {
+            let (pb, expected) = &problems[next % problems.len()];
+            next += 1;
+            let mut checks = 0;
+            let mut oracle = |_: &Sequence| {
+                checks += 1;
+                if checks > colliding {
+                    return CollisionVerdict::Free;
+                }
+                CollisionVerdict::Collision(Collision {
+                    round: 0,
+                    arms: ("arm0".into(), "arm1".into()),
+                    time_s: 0.0,
+                    min_distance_m: 0.0,
+                    links: ("link_7".into(), "link_7".into()),
+                })
+            };
+            match std::hint::black_box(crbilp(pb, &options, &mut oracle)) {
+                Ok(plan) if plan.iterations == *expected => {}
+                other => panic!("{name}: expected {expected} iterations: {other:?}"),
             }
-            CollisionVerdict::Collision(Collision {
-                round: 0,
-                arms: ("arm0".into(), "arm1".into()),
-                time_s: 0.0,
-                min_distance_m: 0.0,
-                links: ("link_7".into(), "link_7".into()),
-            })
-        };
-        match std::hint::black_box(crbilp(pb, &options, &mut oracle)) {
-            Ok(plan) if plan.iterations == *expected => {}
-            other => panic!("{name}: expected {expected} iterations: {other:?}"),
         }
-    })
+    });
+    Bench::from_setup(name, what, run)
 }
 
 /// The task planner's benchmarks.
@@ -186,4 +195,16 @@ pub fn benches() -> Vec<Bench> {
             false,
         ),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_benchmark_sets_up() {
+        for b in benches() {
+            assert_eq!(b.check(), Ok(()), "{}", b.name);
+        }
+    }
 }

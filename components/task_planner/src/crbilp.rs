@@ -3,78 +3,18 @@
 //! removes exactly that sequence and solve again; stop at the first
 //! collision-free sequence. When the iteration or wall-time limit is spent,
 //! or no sequence is left, return the first (R-BILP) sequence flagged as
-//! colliding. With [`crate::Objective::Makespan`] the loop runs over the
-//! makespan MILP instead.
+//! colliding. With [`Objective::Makespan`](crate::problem::Objective::Makespan)
+//! the loop runs over the makespan MILP instead. The oracle's interface is
+//! in `oracle.rs`; the options, the [`Plan`] and the MILP behind the loop
+//! (`SequenceModel`) in `planner.rs`, which this file builds on.
 
 use crate::error::PlanError;
+use crate::oracle::{CollisionOracle, CollisionVerdict};
 use crate::planner::{ms, wrap, Algorithm, Options, Plan, SequenceModel, Timings};
 use crate::problem::{Metric, Problem};
 use crate::sequence::Sequence;
 use crate::space::Space;
-use serde::Serialize;
 use std::time::{Duration, Instant};
-
-/// The first collision found when executing a sequence simultaneously.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Collision {
-    /// The round (0-based) in which it happens.
-    pub round: usize,
-    /// The two arms' names.
-    pub arms: (String, String),
-    /// Time into the round, seconds.
-    pub time_s: f64,
-    /// Minimum distance between the arms (≤ 0: penetration), metres.
-    pub min_distance_m: f64,
-    /// The colliding links, one per arm.
-    pub links: (String, String),
-}
-
-/// An oracle's answer about one sequence.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub enum CollisionVerdict {
-    /// Simultaneous execution is collision-free.
-    Free,
-    /// The first collision.
-    Collision(Collision),
-    /// No verdict (e.g. the GMP did not answer in time): CR-BILP stops with
-    /// [`PlanError::Oracle`] rather than guess.
-    Unavailable {
-        /// Why.
-        reason: String,
-    },
-}
-
-/// Checks a sequence for arm–arm collisions under simultaneous execution.
-/// In-process tests use synthetic oracles; the task-planner process wraps the
-/// GMP's `TMA_SEQUENCE` / `TMA_SEQUENCE_FEEDBACK` exchange in one.
-pub trait CollisionOracle {
-    /// The verdict on `seq`. Called once per CR-BILP iteration, in order.
-    fn check(&mut self, seq: &Sequence) -> CollisionVerdict;
-}
-
-impl<F: FnMut(&Sequence) -> CollisionVerdict> CollisionOracle for F {
-    fn check(&mut self, seq: &Sequence) -> CollisionVerdict {
-        self(seq)
-    }
-}
-
-/// CR-BILP's limits.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct CrLimits {
-    /// Most sequences solved and checked.
-    pub max_iterations: usize,
-    /// Wall-time budget of the whole loop; checked before each iteration.
-    pub max_wall_s: f64,
-}
-
-impl Default for CrLimits {
-    fn default() -> Self {
-        Self {
-            max_iterations: 100,
-            max_wall_s: 120.0,
-        }
-    }
-}
 
 /// Runs CR-BILP (reachability; time metric unless [`Options::metric`] says
 /// otherwise). See the module doc.

@@ -6,10 +6,9 @@
 //! order. Each (assignment, per-arm order) pair is produced exactly once.
 
 use crate::error::PlanError;
-use crate::problem::{Metric, Problem};
+use crate::problem::{Metric, Objective, Problem};
 use crate::sequence::objective_value;
 use crate::space::Space;
-use crate::Objective;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -93,7 +93,7 @@ pub enum PlanError {
         /// What no arm reaches.
         side: UnreachableSide,
     },
-    /// [`crate::BalanceRule::Strict`] and reachability leave no assignment
+    /// `BalanceRule::Strict` and reachability leave no assignment
     /// with at most `cap` pieces per arm.
     #[error(
         "no assignment respects reachability with at most {cap} pieces per arm (balance is strict)"

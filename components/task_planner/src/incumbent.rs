@@ -258,16 +258,17 @@ pub(crate) fn total_incumbents(
 mod tests {
     use super::*;
     use crate::enumerate::{extremes, DEFAULT_LIMIT};
+    use crate::problem::Objective;
     use crate::sequence::objective_value;
     use crate::space::BalanceRule;
-    use crate::Objective;
+    use crate::synthetic::random_problem;
 
     #[test]
     fn incumbent_is_admitted_and_near_the_enumerated_best() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut optimal = 0;
         for case in 0..60 {
-            let pb = crate::proptests::random_problem(&mut rng, 2 + case % 2, 1 + case % 6);
+            let pb = random_problem(&mut rng, 2 + case % 2, 1 + case % 6);
             let space = Space::new(&pb, true, BalanceRule::Auto).expect("space");
             let pool = total_incumbents(&pb, Metric::Time, &space);
             assert!(pool.iter().all(|o| space.admits(o)), "case {case}");

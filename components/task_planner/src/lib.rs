@@ -23,6 +23,7 @@
 
 mod bench;
 pub mod crbilp;
+mod dispatch;
 pub mod enumerate;
 mod error;
 mod incumbent;
@@ -30,6 +31,7 @@ mod makespan;
 pub mod matrices;
 mod milp;
 pub mod node;
+mod oracle;
 mod planner;
 mod problem;
 mod routing;
@@ -38,20 +40,20 @@ mod sequence;
 pub mod service;
 pub mod space;
 pub mod synthetic;
+mod validate;
 
 #[cfg(test)]
 mod proptests;
 #[cfg(test)]
-mod scenarios;
+mod test_problems;
 
 pub use bench::benches;
-pub use crbilp::{crbilp, Collision, CollisionOracle, CollisionVerdict, CrLimits};
+pub use crbilp::crbilp;
+pub use dispatch::plan;
 pub use error::{PlanError, UnreachableSide};
-pub use milp::{Formulation, SolverOptions};
-pub use planner::{
-    baseline, bilp, plan, rbilp, Algorithm, Baseline, Objective, Options, Plan, Timings,
-};
-pub use problem::{Arc, ArmInput, CostTable, Metric, Node, PieceId, Problem, Reach};
-pub use routing::Subtours;
+pub use milp::{Formulation, SolverOptions, Subtours};
+pub use oracle::{Collision, CollisionOracle, CollisionVerdict};
+pub use planner::{baseline, bilp, rbilp, Algorithm, Baseline, CrLimits, Options, Plan, Timings};
+pub use problem::{Arc, ArmInput, CostTable, Metric, Node, Objective, PieceId, Problem, Reach};
 pub use sequence::{ArmPlan, Move, Round, RoundTask, Sequence};
 pub use space::{BalanceRule, Space};

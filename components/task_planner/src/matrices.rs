@@ -131,7 +131,8 @@ pub fn problem_from_matrices(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{plan, Algorithm, Options};
+    use crate::dispatch::plan;
+    use crate::planner::{Algorithm, Options};
 
     /// Two arms, three pieces; arm "b" cannot place piece 2; times grow with index distance.
     fn matrices(arm: &str, blocked_place: Option<usize>) -> NodeMatrices {
@@ -144,11 +145,12 @@ mod tests {
         }
         let mut reachable = vec![true; n];
         if let Some(i) = blocked_place {
-            reachable[node_index(NodeSlot::Place(i))] = false;
-            for u in 0..n {
-                time_s[u][node_index(NodeSlot::Place(i))] = None;
-                time_s[node_index(NodeSlot::Place(i))][u] = None;
+            let place = node_index(NodeSlot::Place(i));
+            reachable[place] = false;
+            for row in time_s.iter_mut() {
+                row[place] = None;
             }
+            time_s[place].fill(None);
         }
         NodeMatrices {
             arm: arm.into(),

@@ -20,7 +20,7 @@ pub struct SolverOptions {
     /// Print HiGHS's log to the console (diagnosis only).
     pub log: bool,
     /// Subtour elimination of the routing MILP.
-    pub subtours: crate::routing::Subtours,
+    pub subtours: Subtours,
     /// Which MILP models the total objective.
     pub formulation: Formulation,
 }
@@ -33,7 +33,7 @@ pub enum Formulation {
     /// admits is at most [`Formulation::SHORT_ROUTE`] pieces), else routing.
     #[default]
     Auto,
-    /// Arc variables per arm with subtour elimination ([`crate::Subtours`]).
+    /// Arc variables per arm with subtour elimination ([`Subtours`]).
     Routing,
     /// One binary per (arm, piece, position), the makespan model's
     /// structure: its LP relaxation cannot split a route beyond the cap, so
@@ -48,6 +48,19 @@ impl Formulation {
     pub const SHORT_ROUTE: usize = 3;
 }
 
+/// How the routing MILP eliminates subtours.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Subtours {
+    /// Lifted MTZ order variables: one MIP solve.
+    Mtz,
+    /// SECs separated on the LP relaxation, then cycle cuts after each MIP
+    /// solve that has a cycle, until none. Faster on every bench instance
+    /// (the relaxation is much tighter than MTZ's).
+    #[default]
+    Lazy,
+}
+
 impl Default for SolverOptions {
     fn default() -> Self {
         Self {
@@ -55,7 +68,7 @@ impl Default for SolverOptions {
             threads: 1,
             presolve: true,
             log: false,
-            subtours: crate::routing::Subtours::Lazy,
+            subtours: Subtours::Lazy,
             formulation: Formulation::Auto,
         }
     }

@@ -7,12 +7,15 @@
 //! could not be sent fails the task saying so; only a bus that cannot
 //! receive ends the process.
 
+use crate::dispatch::plan;
 use crate::matrices::{problem_from_matrices, NodeMatrices};
+use crate::oracle::{CollisionOracle, CollisionVerdict};
+use crate::planner::Algorithm;
+use crate::sequence::Sequence;
 use crate::service::{
     estimate_request, matrices_from_estimate, parse_request, sequence_message, status,
     verdict_from_feedback, TaskSpec,
 };
-use crate::{plan, Algorithm, CollisionOracle, CollisionVerdict, Sequence};
 use std::collections::HashMap;
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};

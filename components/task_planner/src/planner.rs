@@ -1,30 +1,19 @@
-//! The entry points: BILP, R-BILP and the enumerated baselines, their options
-//! and the [`Plan`] they return. CR-BILP lives in [`crate::crbilp`];
-//! [`plan`] dispatches on an [`Algorithm`] for the process and `tma plan`.
+//! BILP, R-BILP and the enumerated baselines; the [`Options`] and [`Plan`]
+//! every algorithm shares; and [`SequenceModel`], either MILP behind one
+//! interface. CR-BILP (`crbilp.rs`) builds on this file, and the dispatcher
+//! `plan` (`dispatch.rs`) on both, so the files depend one way.
 
-use crate::crbilp::{self, CollisionOracle, CollisionVerdict, CrLimits};
 use crate::enumerate::{self, DEFAULT_LIMIT};
 use crate::error::PlanError;
 use crate::makespan::MakespanModel;
 use crate::milp::{Formulation, SolverOptions};
-use crate::problem::{Metric, Problem};
+use crate::oracle::Collision;
+use crate::problem::{Metric, Objective, Problem};
 use crate::routing::RoutingModel;
 use crate::sequence::{objective_value, Sequence};
 use crate::space::{BalanceRule, Space};
 use serde::Serialize;
 use std::time::Instant;
-
-/// What the MILP minimises.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Objective {
-    /// Σ of every move (the paper's objective).
-    #[default]
-    Total,
-    /// Σ_r max_k (time of arm k in round r): what round-synchronised
-    /// simultaneous execution takes (beyond the paper).
-    Makespan,
-}
 
 /// The planning algorithms.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -78,6 +67,24 @@ impl Default for Options {
     }
 }
 
+/// CR-BILP's limits.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CrLimits {
+    /// Most sequences solved and checked.
+    pub max_iterations: usize,
+    /// Wall-time budget of the whole loop; checked before each iteration.
+    pub max_wall_s: f64,
+}
+
+impl Default for CrLimits {
+    fn default() -> Self {
+        Self {
+            max_iterations: 100,
+            max_wall_s: 120.0,
+        }
+    }
+}
+
 /// Wall times of a run, as in the paper's Table 1.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Timings {
@@ -106,7 +113,7 @@ pub struct Plan {
     /// sequence passed the oracle (false: the fallback, the first sequence).
     pub collision_free: Option<bool>,
     /// The collisions the oracle reported, one per colliding iteration.
-    pub collisions: Vec<crbilp::Collision>,
+    pub collisions: Vec<Collision>,
     /// False when an arm got a piece it cannot reach (BILP only).
     pub valid: bool,
     /// The balance cap in force (`None`: none).
@@ -270,44 +277,4 @@ pub fn baseline(problem: &Problem, which: Baseline, o: &Options) -> Result<Plan,
     plan.timings.sequence_ms = ms(t);
     plan.feasible_sequences = Some(count);
     Ok(plan)
-}
-
-/// Runs `algorithm`. CR-BILP needs `oracle`; for the others an oracle, when
-/// given, checks the result once (`collision_free` is then set), which is how
-/// the paper's Table 2 counts colliding R-BILP sequences.
-pub fn plan(
-    problem: &Problem,
-    algorithm: Algorithm,
-    options: &Options,
-    oracle: Option<&mut dyn CollisionOracle>,
-) -> Result<Plan, PlanError> {
-    let mut result = match algorithm {
-        Algorithm::CrBilp => {
-            return crbilp::crbilp(problem, options, oracle.ok_or(PlanError::MissingOracle)?)
-        }
-        Algorithm::Bilp => bilp(problem, options)?,
-        Algorithm::RBilp => rbilp(problem, options)?,
-        Algorithm::Bseq => baseline(problem, Baseline::Best, options)?,
-        Algorithm::Wseq => baseline(problem, Baseline::Worst, options)?,
-        Algorithm::Rseq => baseline(problem, Baseline::Random, options)?,
-    };
-    if let Some(oracle) = oracle {
-        let t = Instant::now();
-        let verdict = oracle.check(&result.sequence);
-        result.timings.collision_check_ms = ms(t);
-        match verdict {
-            CollisionVerdict::Free => result.collision_free = Some(true),
-            CollisionVerdict::Collision(c) => {
-                result.collision_free = Some(false);
-                result.collisions.push(c);
-            }
-            CollisionVerdict::Unavailable { reason } => {
-                return Err(PlanError::Oracle {
-                    iteration: 1,
-                    reason,
-                })
-            }
-        }
-    }
-    Ok(result)
 }

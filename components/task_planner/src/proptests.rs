@@ -4,70 +4,17 @@
 //! Sized for CI (2 cores, debug with opt-level 1).
 
 use crate::enumerate::{extremes, for_each_sequence, DEFAULT_LIMIT};
-use crate::problem::{Arc, ArmInput, CostTable, Metric, Problem, Reach};
+use crate::problem::{Metric, Problem};
 use crate::sequence::objective_value;
 use crate::space::{BalanceRule, Space};
-use crate::{bilp, crbilp, rbilp, CollisionVerdict, CrLimits, Objective, Options, Sequence};
+use crate::synthetic::random_problem;
+use crate::{
+    bilp, crbilp, rbilp, CollisionVerdict, CrLimits, Formulation, Objective, Options, Sequence,
+    Subtours,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashSet;
-
-/// A random task: costs uniform in [0.5, 10) (NaN on unreachable arcs), and
-/// per piece either every arm reaches it, exactly one does, or a random
-/// subset; pick and place may fail separately on the other arms.
-pub(crate) fn random_problem(rng: &mut ChaCha8Rng, arms: usize, pieces: usize) -> Problem {
-    let mut reach: Vec<Reach> = (0..arms).map(|_| Reach::all(pieces)).collect();
-    for i in 0..pieces {
-        let mode = rng.gen_range(0..10);
-        let keeper = rng.gen_range(0..arms);
-        for (k, r) in reach.iter_mut().enumerate() {
-            let drop = match mode {
-                0..=4 => false,
-                5..=7 => k != keeper,
-                _ => k != keeper && rng.gen_bool(0.5),
-            };
-            if drop {
-                match rng.gen_range(0..3) {
-                    0 => r.pick[i] = false,
-                    1 => r.place[i] = false,
-                    _ => {
-                        r.pick[i] = false;
-                        r.place[i] = false;
-                    }
-                }
-            }
-        }
-    }
-    let arms = reach
-        .into_iter()
-        .enumerate()
-        .map(|(k, reach)| {
-            let usable = |a: Arc| match a {
-                Arc::HomeToPick(i) | Arc::PickToPlace(i) | Arc::PlaceToHome(i) => reach.piece(i),
-                Arc::PlaceToPick(i, j) => reach.piece(i) && reach.piece(j),
-                Arc::Idle => true,
-            };
-            let time = CostTable::from_fn(pieces, |a| {
-                if usable(a) {
-                    rng.gen_range(0.5..10.0)
-                } else {
-                    f64::NAN
-                }
-            });
-            let distance = Some(CostTable::from_fn(pieces, |_| rng.gen_range(0.1..2.0)));
-            ArmInput {
-                name: format!("arm{k}"),
-                reach,
-                time,
-                distance,
-            }
-        })
-        .collect();
-    Problem {
-        pieces: (0..pieces as u32).map(|i| 100 + i).collect(),
-        arms,
-    }
-}
 
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-6 * (1.0 + a.abs().max(b.abs()))
@@ -122,7 +69,7 @@ fn rbilp_total_equals_bseq_on_random_tasks() {
 #[test]
 fn lazy_subtour_cuts_equal_bseq_on_random_tasks() {
     let mut o = Options::default();
-    o.solver.subtours = crate::Subtours::Lazy;
+    o.solver.subtours = Subtours::Lazy;
     milp_matches_enumeration_with(o, &[(2, 60, 4), (3, 40, 5)]);
 }
 
@@ -221,7 +168,7 @@ fn crbilp_matches(
         ..Options::default()
     };
     if lazy {
-        options.solver.subtours = crate::Subtours::Lazy;
+        options.solver.subtours = Subtours::Lazy;
     }
     let mut checked = HashSet::new();
     let mut oracle = |s: &Sequence| {
@@ -353,77 +300,97 @@ fn crbilp_stops_at_the_iteration_limit_with_the_first_sequence() {
     assert!(close(plan.objective_value, r.objective_value));
 }
 
-/// Diagnosis: `cargo test -p tma-task-planner highs_log -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn highs_log_of_a_bench_instance() {
-    let n: usize = std::env::var("TP_PIECES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(4);
-    let pb = crate::synthetic::SyntheticCell::default().generate(n, 1000);
+// The routing MILP (`routing.rs`) with either subtour elimination, against
+// enumeration: the tests above run the default, which puts these small tasks
+// on the position formulation.
+
+fn routing(subtours: Subtours) -> Options {
     let mut o = Options::default();
-    o.solver.log = true;
-    if std::env::var("TP_MAKESPAN").is_ok() {
-        o.objective = Objective::Makespan;
-    }
-    let t = std::time::Instant::now();
-    let r = if std::env::var("TP_BILP").is_ok() {
-        bilp(&pb, &o)
-    } else {
-        rbilp(&pb, &o)
-    };
-    println!("{:?} in {:?}", r.map(|p| p.objective_value), t.elapsed());
+    o.solver.formulation = Formulation::Routing;
+    o.solver.subtours = subtours;
+    o
 }
 
-/// Diagnosis under a loaded machine: per bench instance the fastest of 7
-/// solves, then the median over instances.
-/// `TP_PIECES=4 TP_BILP=1 cargo test -p tma-task-planner solve_time_profile -- --ignored --nocapture`.
+/// The property tests run the default, which puts these small tasks on
+/// the position formulation; here the routing MILP with either subtour
+/// elimination, against enumeration.
 #[test]
-#[ignore]
-fn solve_time_profile() {
-    let n: usize = std::env::var("TP_PIECES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(4);
-    let arms: usize = std::env::var("TP_ARMS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(2);
-    let mut o = Options::default();
-    if std::env::var("TP_MAKESPAN").is_ok() {
-        o.objective = Objective::Makespan;
+fn routing_optimum_equals_the_enumerated_best() {
+    let mut rng = ChaCha8Rng::seed_from_u64(71);
+    for case in 0..120 {
+        let o = routing(if case % 2 == 0 {
+            Subtours::Lazy
+        } else {
+            Subtours::Mtz
+        });
+        let arms = 2 + case % 3 / 2;
+        let p = rng.gen_range(1..=6);
+        let pb = random_problem(&mut rng, arms, p);
+        let (plan, reach, metric) = if case % 3 == 0 {
+            (bilp(&pb, &o), false, Metric::Distance)
+        } else {
+            (rbilp(&pb, &o), true, Metric::Time)
+        };
+        let plan = plan.unwrap_or_else(|e| panic!("case {case}: {e}"));
+        let space = Space::new(&pb, reach, BalanceRule::Auto).expect("space");
+        let e =
+            extremes(&pb, &space, metric, Objective::Total, DEFAULT_LIMIT).expect("enumeration");
+        assert!(space.admits(&plan.sequence.orders), "case {case}");
+        assert!(
+            close(plan.objective_value, e.best_value),
+            "case {case}: {} vs {}",
+            plan.objective_value,
+            e.best_value
+        );
     }
-    o.solver.presolve = std::env::var("TP_PRESOLVE_OFF").is_err();
-    if std::env::var("TP_LAZY").is_ok() {
-        o.solver.subtours = crate::Subtours::Lazy;
-    }
-    let reps = if n > 12 { 2 } else { 7 };
-    let cell = crate::synthetic::SyntheticCell::with_arms(arms);
-    let mut mins: Vec<f64> = (0..16)
-        .map(|s| {
-            let pb = cell.generate(n, 1000 + s);
-            (0..reps)
-                .map(|_| {
-                    let t = std::time::Instant::now();
-                    let r = if std::env::var("TP_BILP").is_ok() {
-                        bilp(&pb, &o)
-                    } else {
-                        rbilp(&pb, &o)
-                    };
-                    assert!(r.is_ok());
-                    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// CR-BILP on the routing MILP (no-good cuts on a model with subtour
+/// cuts and a MIP start) returns the best sequence outside a forbidden set.
+#[test]
+fn routing_crbilp_skips_exactly_the_forbidden_sequences() {
+    let mut rng = ChaCha8Rng::seed_from_u64(72);
+    for case in 0..30 {
+        let mut o = routing(if case % 2 == 0 {
+            Subtours::Lazy
+        } else {
+            Subtours::Mtz
+        });
+        o.limits = CrLimits {
+            max_iterations: 10_000,
+            max_wall_s: 60.0,
+        };
+        let p = rng.gen_range(2..=4);
+        let pb = random_problem(&mut rng, 2, p);
+        let all = ranked(&pb, Objective::Total);
+        let forbidden: Vec<Vec<Vec<usize>>> = all
+            .iter()
+            .take(rng.gen_range(0..=all.len().min(6)))
+            .map(|(_, o)| o.clone())
+            .collect();
+        let mut oracle = |s: &Sequence| {
+            if forbidden.contains(&s.orders) {
+                CollisionVerdict::Collision(crate::Collision {
+                    round: 0,
+                    arms: ("arm0".into(), "arm1".into()),
+                    time_s: 0.0,
+                    min_distance_m: -0.01,
+                    links: ("a".into(), "b".into()),
                 })
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect();
-    mins.sort_by(f64::total_cmp);
-    println!(
-        "p={n} K={arms}: per-instance min ms: median {:.3}, max {:.3}, all {:?}",
-        mins[8],
-        mins[15],
-        mins.iter()
-            .map(|m| (m * 1000.0).round() / 1000.0)
-            .collect::<Vec<_>>()
-    );
+            } else {
+                CollisionVerdict::Free
+            }
+        };
+        let plan = crbilp(&pb, &o, &mut oracle).unwrap_or_else(|e| panic!("case {case}: {e}"));
+        match all.iter().find(|(_, s)| !forbidden.contains(s)) {
+            Some((best, _)) => {
+                assert_eq!(plan.collision_free, Some(true), "case {case}");
+                assert!(close(plan.objective_value, *best), "case {case}");
+            }
+            None => {
+                assert_eq!(plan.collision_free, Some(false), "case {case}");
+                assert_eq!(plan.iterations, all.len(), "case {case}");
+            }
+        }
+    }
 }

@@ -24,25 +24,11 @@
 
 use crate::error::PlanError;
 use crate::incumbent::total_incumbents;
-use crate::milp::{is_set, Milp, SolverOptions};
+use crate::milp::{is_set, Milp, SolverOptions, Subtours};
 use crate::problem::{Arc, Metric, Problem};
 use crate::separation::violated_sets;
 use crate::space::Space;
 use highs::{Col, RowProblem};
-use serde::Serialize;
-
-/// How the routing MILP eliminates subtours.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Subtours {
-    /// Lifted MTZ order variables: one MIP solve.
-    Mtz,
-    /// SECs separated on the LP relaxation, then cycle cuts after each MIP
-    /// solve that has a cycle, until none. Faster on every bench instance
-    /// (the relaxation is much tighter than MTZ's).
-    #[default]
-    Lazy,
-}
 
 /// The built model and the columns needed to read a solution and to cut it.
 pub(crate) struct RoutingModel {
@@ -402,126 +388,5 @@ impl RoutingModel {
         let terms: Vec<(Col, f64)> = chosen.iter().map(|&c| (c, 1.0)).collect();
         self.milp
             .add_row(f64::NEG_INFINITY, chosen.len() as f64 - 1.0, &terms)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::enumerate::{extremes, for_each_sequence, DEFAULT_LIMIT};
-    use crate::problem::{Metric, Problem};
-    use crate::sequence::objective_value;
-    use crate::space::{BalanceRule, Space};
-    use crate::{bilp, crbilp, rbilp, CollisionVerdict, CrLimits, Formulation, Objective, Options};
-    use crate::{Sequence, Subtours};
-    use rand::{Rng, SeedableRng};
-    use rand_chacha::ChaCha8Rng;
-
-    fn close(a: f64, b: f64) -> bool {
-        (a - b).abs() <= 1e-6 * (1.0 + a.abs().max(b.abs()))
-    }
-
-    fn routing(subtours: Subtours) -> Options {
-        let mut o = Options::default();
-        o.solver.formulation = Formulation::Routing;
-        o.solver.subtours = subtours;
-        o
-    }
-
-    /// The property tests run the default, which puts these small tasks on
-    /// the position formulation; here the routing MILP with either subtour
-    /// elimination, against enumeration.
-    #[test]
-    fn routing_optimum_equals_the_enumerated_best() {
-        let mut rng = ChaCha8Rng::seed_from_u64(71);
-        for case in 0..120 {
-            let o = routing(if case % 2 == 0 {
-                Subtours::Lazy
-            } else {
-                Subtours::Mtz
-            });
-            let arms = 2 + case % 3 / 2;
-            let p = rng.gen_range(1..=6);
-            let pb = crate::proptests::random_problem(&mut rng, arms, p);
-            let (plan, reach, metric) = if case % 3 == 0 {
-                (bilp(&pb, &o), false, Metric::Distance)
-            } else {
-                (rbilp(&pb, &o), true, Metric::Time)
-            };
-            let plan = plan.unwrap_or_else(|e| panic!("case {case}: {e}"));
-            let space = Space::new(&pb, reach, BalanceRule::Auto).expect("space");
-            let e = extremes(&pb, &space, metric, Objective::Total, DEFAULT_LIMIT)
-                .expect("enumeration");
-            assert!(space.admits(&plan.sequence.orders), "case {case}");
-            assert!(
-                close(plan.objective_value, e.best_value),
-                "case {case}: {} vs {}",
-                plan.objective_value,
-                e.best_value
-            );
-        }
-    }
-
-    fn ranked(pb: &Problem) -> Vec<(f64, Vec<Vec<usize>>)> {
-        let space = Space::new(pb, true, BalanceRule::Auto).expect("space");
-        let mut all = Vec::new();
-        let count = for_each_sequence(&space, DEFAULT_LIMIT, |o| {
-            all.push((
-                objective_value(pb, Metric::Time, Objective::Total, o),
-                o.to_vec(),
-            ))
-        });
-        assert!(count.is_ok());
-        all.sort_by(|a, b| a.0.total_cmp(&b.0));
-        all
-    }
-
-    /// CR-BILP on the routing MILP (no-good cuts on a model with subtour
-    /// cuts and a MIP start) returns the best sequence outside a forbidden set.
-    #[test]
-    fn routing_crbilp_skips_exactly_the_forbidden_sequences() {
-        let mut rng = ChaCha8Rng::seed_from_u64(72);
-        for case in 0..30 {
-            let mut o = routing(if case % 2 == 0 {
-                Subtours::Lazy
-            } else {
-                Subtours::Mtz
-            });
-            o.limits = CrLimits {
-                max_iterations: 10_000,
-                max_wall_s: 60.0,
-            };
-            let p = rng.gen_range(2..=4);
-            let pb = crate::proptests::random_problem(&mut rng, 2, p);
-            let all = ranked(&pb);
-            let forbidden: Vec<Vec<Vec<usize>>> = all
-                .iter()
-                .take(rng.gen_range(0..=all.len().min(6)))
-                .map(|(_, o)| o.clone())
-                .collect();
-            let mut oracle = |s: &Sequence| {
-                if forbidden.contains(&s.orders) {
-                    CollisionVerdict::Collision(crate::Collision {
-                        round: 0,
-                        arms: ("arm0".into(), "arm1".into()),
-                        time_s: 0.0,
-                        min_distance_m: -0.01,
-                        links: ("a".into(), "b".into()),
-                    })
-                } else {
-                    CollisionVerdict::Free
-                }
-            };
-            let plan = crbilp(&pb, &o, &mut oracle).unwrap_or_else(|e| panic!("case {case}: {e}"));
-            match all.iter().find(|(_, s)| !forbidden.contains(s)) {
-                Some((best, _)) => {
-                    assert_eq!(plan.collision_free, Some(true), "case {case}");
-                    assert!(close(plan.objective_value, *best), "case {case}");
-                }
-                None => {
-                    assert_eq!(plan.collision_free, Some(false), "case {case}");
-                    assert_eq!(plan.iterations, all.len(), "case {case}");
-                }
-            }
-        }
     }
 }

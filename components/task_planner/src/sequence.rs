@@ -13,7 +13,7 @@
 //! objective; `makespan_s` = Σ_r max_k (time of arm k in round r), what a
 //! round-synchronised simultaneous execution takes when no round collides.
 
-use crate::problem::{Arc, Metric, Node, NodeIx, PieceId, Problem};
+use crate::problem::{Arc, Metric, Node, NodeIx, Objective, PieceId, Problem};
 use serde::Serialize;
 
 /// One motion of one arm and its estimated time.
@@ -212,7 +212,7 @@ impl Sequence {
     }
 
     /// The value of this sequence under a metric and an objective.
-    pub fn cost(&self, problem: &Problem, metric: Metric, objective: crate::Objective) -> f64 {
+    pub fn cost(&self, problem: &Problem, metric: Metric, objective: Objective) -> f64 {
         objective_value(problem, metric, objective, &self.orders)
     }
 }
@@ -221,13 +221,13 @@ impl Sequence {
 pub(crate) fn objective_value(
     problem: &Problem,
     metric: Metric,
-    objective: crate::Objective,
+    objective: Objective,
     orders: &[Vec<usize>],
 ) -> f64 {
     let (total, makespan) = total_and_makespan(&round_costs(problem, metric, orders));
     match objective {
-        crate::Objective::Total => total,
-        crate::Objective::Makespan => makespan,
+        Objective::Total => total,
+        Objective::Makespan => makespan,
     }
 }
 

@@ -10,9 +10,11 @@
 //! * [`status`]: `TMA_TASK_STATUS` with the plan as JSON.
 
 use crate::matrices::{node_count, node_index, NodeMatrices, NodeSlot};
-use crate::{
-    Algorithm, BalanceRule, Collision, CollisionVerdict, Objective, Options, Plan, Sequence,
-};
+use crate::oracle::{Collision, CollisionVerdict};
+use crate::planner::{Algorithm, Options, Plan};
+use crate::problem::{Metric, Objective};
+use crate::sequence::Sequence;
+use crate::space::BalanceRule;
 use std::collections::HashSet;
 use tma_lcmtypes::tma;
 
@@ -116,7 +118,7 @@ pub fn parse_request(req: &tma::TaskRequest) -> Result<TaskSpec, RequestError> {
     options.objective = match req.objective {
         tma::TaskRequest::OBJECTIVE_DEFAULT | tma::TaskRequest::OBJECTIVE_TIME => Objective::Total,
         tma::TaskRequest::OBJECTIVE_DISTANCE => {
-            options.metric = Some(crate::Metric::Distance);
+            options.metric = Some(Metric::Distance);
             Objective::Total
         }
         tma::TaskRequest::OBJECTIVE_MAKESPAN => Objective::Makespan,
@@ -128,7 +130,7 @@ pub fn parse_request(req: &tma::TaskRequest) -> Result<TaskSpec, RequestError> {
         }
     };
     if req.objective == tma::TaskRequest::OBJECTIVE_TIME {
-        options.metric = Some(crate::Metric::Time);
+        options.metric = Some(Metric::Time);
     }
     options.balance = match req.balance {
         tma::TaskRequest::BALANCE_AUTO => BalanceRule::Auto,

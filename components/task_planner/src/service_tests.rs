@@ -1,8 +1,9 @@
 //! Tests of the task planner's message translation.
 
 use super::*;
+use crate::dispatch::plan;
 use crate::matrices::problem_from_matrices;
-use crate::{plan, Options};
+use crate::planner::Options;
 use tma_lcmtypes::Message;
 
 fn pose(x: f64) -> tma::Pose {

@@ -135,6 +135,64 @@ impl SyntheticCell {
     }
 }
 
+/// A random task: costs uniform in [0.5, 10) (NaN on unreachable arcs), and
+/// per piece either every arm reaches it, exactly one does, or a random
+/// subset; pick and place may fail separately on the other arms.
+#[cfg(test)]
+pub(crate) fn random_problem(rng: &mut ChaCha8Rng, arms: usize, pieces: usize) -> Problem {
+    let mut reach: Vec<Reach> = (0..arms).map(|_| Reach::all(pieces)).collect();
+    for i in 0..pieces {
+        let mode = rng.gen_range(0..10);
+        let keeper = rng.gen_range(0..arms);
+        for (k, r) in reach.iter_mut().enumerate() {
+            let drop = match mode {
+                0..=4 => false,
+                5..=7 => k != keeper,
+                _ => k != keeper && rng.gen_bool(0.5),
+            };
+            if drop {
+                match rng.gen_range(0..3) {
+                    0 => r.pick[i] = false,
+                    1 => r.place[i] = false,
+                    _ => {
+                        r.pick[i] = false;
+                        r.place[i] = false;
+                    }
+                }
+            }
+        }
+    }
+    let arms = reach
+        .into_iter()
+        .enumerate()
+        .map(|(k, reach)| {
+            let usable = |a: Arc| match a {
+                Arc::HomeToPick(i) | Arc::PickToPlace(i) | Arc::PlaceToHome(i) => reach.piece(i),
+                Arc::PlaceToPick(i, j) => reach.piece(i) && reach.piece(j),
+                Arc::Idle => true,
+            };
+            let time = CostTable::from_fn(pieces, |a| {
+                if usable(a) {
+                    rng.gen_range(0.5..10.0)
+                } else {
+                    f64::NAN
+                }
+            });
+            let distance = Some(CostTable::from_fn(pieces, |_| rng.gen_range(0.1..2.0)));
+            ArmInput {
+                name: format!("arm{k}"),
+                reach,
+                time,
+                distance,
+            }
+        })
+        .collect();
+    Problem {
+        pieces: (0..pieces as u32).map(|i| 100 + i).collect(),
+        arms,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

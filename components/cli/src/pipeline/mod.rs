@@ -1,6 +1,15 @@
 //! The whole planning pipeline in one process, with the same library code the
 //! processes run: scenario → both motion planners' estimates → task planner
-//! → (optionally) the GMP's collision check and execution strategy.
+//! → (optionally) the GMP's collision check and execution strategy. This is
+//! where the GMP meets the real motion planners and the task planner in
+//! process (the GMP crate links neither):
+//!
+//! * here: [`Task`], [`Session`], [`run`];
+//! * [`mp_planner`]: [`MpPlanner`], the motion planners as the GMP's
+//!   `ArmPlanner`;
+//! * [`oracle`]: [`SequenceOracle`], the GMP's verification as CR-BILP's
+//!   collision oracle;
+//! * [`report`]: [`Report`], what `tma plan --json` prints.
 //!
 //! * [`Task::new`] computes the estimates once per scenario (the expensive,
 //!   shared part); [`Task::session`] adds a motion cache, so every algorithm
@@ -11,22 +20,27 @@
 //!   turns its sequence into a verified timed plan by a [`Strategy`].
 //! * [`run`] does both and returns the [`Report`] that `tma plan --json` prints.
 
-use crate::pipeline_report::{self, serde_name, Report};
+pub mod mp_planner;
+pub mod oracle;
+pub mod report;
+
+use crate::pipeline::mp_planner::MpPlanner;
+use crate::pipeline::oracle::{task_sequence, SequenceOracle};
+use crate::pipeline::report::{add_execution, serde_name, Report};
 use anyhow::{anyhow, bail, Context};
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Instant;
 use tma_cell::scenario::Scenario;
 use tma_cell::{Cell, Frame};
-use tma_global_motion_planner::oracle::task_sequence;
 use tma_global_motion_planner::{
-    plan_sequence, CachedPlanner, MpPlanner, PieceTask, Planned, SafePointSearch, SequenceOracle,
-    Strategy, StrategyOptions,
+    plan_sequence, CachedPlanner, PieceTask, Planned, SafePointSearch, Strategy, StrategyOptions,
 };
 use tma_motion_planner::{NodeKind, NodeSpec, PlannerConfig};
 use tma_task_planner::matrices::NodeSlot;
 use tma_task_planner::matrices::{node_count, node_index, problem_from_matrices, NodeMatrices};
 use tma_task_planner::{plan, Algorithm, Objective, Options, Plan, PlanError, Problem};
+use tma_wire::{bus_piece_id, piece_index};
 
 /// What [`run`] does.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,7 +78,8 @@ impl Default for PipelineOptions {
 pub struct Task {
     /// The cell.
     pub cell: Arc<Cell>,
-    /// The pieces with geometry; piece `i` of the scenario has number `i + 1`.
+    /// The pieces with geometry; piece `i` of the scenario has the bus number
+    /// [`bus_piece_id`]`(i)`.
     pub pieces: Vec<PieceTask>,
     /// The scenario's piece ids (`"red"`), by piece index.
     pub names: Vec<String>,
@@ -108,13 +123,13 @@ impl Task {
             .iter()
             .enumerate()
             .map(|(i, p)| PieceTask {
-                id: i as u32 + 1,
+                id: bus_piece_id(i) as u32,
                 pick: p.pick,
                 place: p.place,
             })
             .collect();
         let names = scenario.pieces.iter().map(|p| p.id.clone()).collect();
-        let planner = MpPlanner::new(cell.clone(), PlannerConfig::default())?;
+        let planner = MpPlanner::new(cell.clone(), PlannerConfig::from_cell(&cell))?;
         let nodes = node_specs(&cell, &pieces);
         let t = Instant::now();
         let mut matrices = Vec::with_capacity(cell.arms.len());
@@ -158,6 +173,11 @@ impl Task {
         })
     }
 
+    /// The report of the task planner's `plan` on this task, without execution.
+    pub fn report(&self, plan: &Plan) -> Report {
+        report::report(plan, &self.pieces, |id| self.name(id), self.estimate_ms)
+    }
+
     /// A session that caches the motions planned for this task.
     pub fn session(&self) -> Session<'_> {
         Session {
@@ -168,8 +188,8 @@ impl Task {
 
     /// The scenario id of piece number `id`.
     pub fn name(&self, id: u32) -> &str {
-        self.names
-            .get((id as usize).wrapping_sub(1))
+        piece_index(id as i32)
+            .and_then(|i| self.names.get(i))
             .map_or("?", String::as_str)
     }
 
@@ -179,13 +199,14 @@ impl Task {
         let PlanError::Unreachable { piece, side } = &e else {
             return anyhow!(e);
         };
-        let i = (*piece as usize).wrapping_sub(1);
+        let i = piece_index(*piece as i32);
         let why: Vec<String> = self
             .cell
             .arms
             .iter()
             .zip(&self.reasons)
             .filter_map(|(arm, r)| {
+                let i = i?;
                 let pick = r.get(node_index(NodeSlot::Pick(i)))?.as_ref();
                 let place = r.get(node_index(NodeSlot::Place(i)))?.as_ref();
                 let reason = match (pick, place) {
@@ -283,11 +304,11 @@ pub fn run(cell: Arc<Cell>, scenario: &Scenario, o: &PipelineOptions) -> anyhow:
     let session = task.session();
     let check = o.check || o.strategy.is_some();
     let plan = session.plan(o.algorithm, o.objective, o.seed, check)?;
-    let mut report = pipeline_report::report(&task, &plan);
+    let mut report = task.report(&plan);
     if let Some(strategy) = o.strategy {
         let opts = strategy_options(o.safe_point);
         match session.execute(&plan, strategy, &opts) {
-            Ok(planned) => pipeline_report::add_execution(&mut report, &planned, &opts),
+            Ok(planned) => add_execution(&mut report, &planned, &opts),
             Err(e) => {
                 report.strategy = Some(strategy);
                 report.error = Some(format!("{e:#}"));

@@ -25,9 +25,9 @@ use std::path::Path;
 use std::time::Instant;
 use tma_bus::runtime::now_utime;
 use tma_cell::scenario::Scenario;
-use tma_global_motion_planner::dispatch::Dispatch;
+use tma_global_motion_planner::execution::dispatch::{Dispatch, Dwells};
+use tma_global_motion_planner::execution::monitor::Monitor;
 use tma_global_motion_planner::execution::ExecOptions;
-use tma_global_motion_planner::monitor::Monitor;
 use tma_global_motion_planner::ExecutionPlan;
 use tma_lcmtypes::tma::{ArmStatus, CellState, GripperStatus};
 use tma_lcmtypes::{channels, Message};
@@ -95,6 +95,8 @@ struct InProcess {
     bridge: SimBridge,
     judge: CellJudge,
     monitor: Option<Monitor>,
+    /// The cell file's dwells, where the GMP's node puts the gripper commands.
+    dwells: Dwells,
     /// Latest `bridge_time_s` per arm before dispatch.
     clock: HashMap<String, f64>,
     status: Vec<String>,
@@ -118,6 +120,7 @@ impl InProcess {
             bridge: SimBridge::new(sim, pieces, options),
             judge: CellJudge::new(targets(&cell, scenario)),
             monitor: None,
+            dwells: Dwells::from_cell(&cell),
             clock: HashMap::new(),
             status: names.clone().map(channels::arm_status).collect(),
             gripper: names.map(channels::gripper_status).collect(),
@@ -140,6 +143,7 @@ impl InProcess {
             bridge,
             judge,
             monitor,
+            dwells: _,
             clock,
             status,
             gripper,
@@ -197,7 +201,7 @@ impl InProcess {
         }
         let now_s = self.clock.values().fold(f64::MIN, |m, t| m.max(*t));
         let start_s = now_s + exec.lead_s;
-        let mut dispatch = Dispatch::new(plan, start_s, exec.dwells, 0);
+        let mut dispatch = Dispatch::new(plan, start_s, self.dwells, 0);
         self.monitor = Some(Monitor::new(
             &dispatch.arms,
             start_s,
@@ -243,7 +247,3 @@ impl InProcess {
         }
     }
 }
-
-#[cfg(test)]
-#[path = "experiment_mujoco_tests.rs"]
-mod tests;

@@ -9,7 +9,7 @@
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
 use tma_lcmtypes::tma::{Piece, TaskRequest};
-use tma_motion_planner::service::pose_from_frame;
+use tma_wire::convert::pose_from_frame;
 
 /// One enumeration of `task_request_t`: its command-line names and codes.
 pub struct Names {
@@ -131,7 +131,7 @@ pub fn pieces(cell: &Cell, scenario: &Scenario) -> Vec<Piece> {
         .iter()
         .enumerate()
         .map(|(i, p)| Piece {
-            id: i as i32 + 1,
+            id: tma_wire::bus_piece_id(i),
             name: p.id.clone(),
             pick: pose_from_frame(&cell.grasp_pose(p.pick.x, p.pick.y, p.pick.yaw)),
             place: pose_from_frame(&cell.grasp_pose(p.place.x, p.place.y, p.place.yaw)),

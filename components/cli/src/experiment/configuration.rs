@@ -4,9 +4,9 @@
 //! strategy plans. With MuJoCo ([`Physics`]), every distinct plan is also run
 //! in the physics.
 
-use crate::experiment_mujoco::{MujocoRun, Physics};
+use crate::experiment::mujoco::{MujocoRun, Physics};
+use crate::pipeline::report::serde_name;
 use crate::pipeline::{strategy_options, Session, Task};
-use crate::pipeline_report::serde_name;
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;

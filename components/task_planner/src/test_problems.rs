@@ -1,4 +1,4 @@
-//! Hand-made scenarios of the public API: invalid BILP results, unreachable
+//! Hand-made test problems of the public API: invalid BILP results, unreachable
 //! pieces, the balance rule, the dispatcher and more than two arms.
 
 use crate::problem::{Arc, ArmInput, CostTable, Problem, Reach};

@@ -1,9 +1,11 @@
-use super::*;
-use crate::experiment::{run, ExperimentOptions};
-use crate::experiment_run::{csv_rows, execution, ConfigResult, VariantRun, CSV_HEADER};
+use super::{execute, ExperimentOptions};
+use crate::experiment::configuration::{csv_rows, execution, ConfigResult, VariantRun, CSV_HEADER};
+use crate::experiment::mujoco::{Physics, MARGIN_S};
 use crate::pipeline::{strategy_options, Task};
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
+use tma_cell::scenario::Scenario;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::Cell;
 use tma_global_motion_planner::{Planned, SafePointSearch, Strategy};
@@ -47,7 +49,7 @@ fn table(csv: &str) -> Vec<HashMap<String, String>> {
 #[test]
 fn a_collision_avoiding_plan_runs_in_mujoco_with_every_piece_placed() {
     let out = std::env::temp_dir().join(format!("tma-experiment-mujoco-{}", std::process::id()));
-    let summary = run(&ExperimentOptions {
+    let summary = execute(&ExperimentOptions {
         models: models(),
         configs: 1,
         seed: SEED,

@@ -2,8 +2,8 @@
 //! numbers (DESIGN.md) beside ours where it reports them, and with
 //! `--mujoco` the plans as MuJoCo executed them.
 
-use crate::experiment_run::{ConfigResult, Execution, VariantRun, VARIANTS};
-use crate::experiment_stats::{mean, quantile, wilcoxon};
+use crate::experiment::configuration::{ConfigResult, Execution, VariantRun, VARIANTS};
+use crate::experiment::stats::{mean, quantile, wilcoxon};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use tma_global_motion_planner::Strategy;
@@ -80,7 +80,7 @@ fn table1(out: &mut String, results: &[ConfigResult]) {
             out,
             "| {label} | {:.3} | {:.3} | {:.2} | {:.2} | {paper} |",
             mean(&seq),
-            crate::experiment_stats::quantile(&seq, 0.5),
+            crate::experiment::stats::quantile(&seq, 0.5),
             mean(&check),
             mean(&it)
         );

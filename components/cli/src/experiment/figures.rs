@@ -3,7 +3,7 @@
 //! strategy. Written as SVG by hand, then rasterised to PNG by `resvg` with
 //! the DejaVu Sans font (Debian `fonts-dejavu-core`).
 
-use crate::experiment_stats::quantile;
+use crate::experiment::stats::quantile;
 use anyhow::Context;
 use std::fmt::Write;
 use std::path::Path;

@@ -4,10 +4,11 @@
 //! and `unreachable`; the GMP's `execution` names them by number (`pieces`
 //! maps numbers to ids).
 
-use crate::pipeline::Task;
 use serde::Serialize;
-use tma_global_motion_planner::summary::{ExecutionSummary, RoundPrediction};
-use tma_global_motion_planner::{PlanSummary, Planned, SafePointSearch, Strategy, StrategyOptions};
+use tma_global_motion_planner::verify::summary::{ExecutionSummary, RoundPrediction};
+use tma_global_motion_planner::{
+    PieceTask, PlanSummary, Planned, SafePointSearch, Strategy, StrategyOptions,
+};
 use tma_task_planner::{Algorithm, Collision, Objective, Plan};
 
 /// A piece: scenario id and the number the planners use.
@@ -106,15 +107,21 @@ pub struct Report {
     pub error: Option<String>,
 }
 
-/// The report of the task planner's `plan` on `task`, without execution.
-pub fn report(task: &Task, plan: &Plan) -> Report {
-    let name = |id: u32| task.name(id).to_string();
+/// The report of the task planner's `plan` on the task of `pieces` (named
+/// by `name`, piece number → scenario id), whose estimates took
+/// `estimate_ms`; without execution.
+pub fn report<'a>(
+    plan: &Plan,
+    pieces: &[PieceTask],
+    name: impl Fn(u32) -> &'a str,
+    estimate_ms: f64,
+) -> Report {
+    let name = |id: u32| name(id).to_string();
     let seq = &plan.sequence;
     Report {
         algorithm: plan.algorithm,
         objective: plan.objective,
-        pieces: task
-            .pieces
+        pieces: pieces
             .iter()
             .map(|p| PieceRef {
                 id: name(p.id),
@@ -159,7 +166,7 @@ pub fn report(task: &Task, plan: &Plan) -> Report {
         collisions: plan.collisions.clone(),
         feasible_sequences: plan.feasible_sequences,
         timings: ReportTimings {
-            estimate_ms: task.estimate_ms,
+            estimate_ms,
             sequence_ms: plan.timings.sequence_ms,
             collision_check_ms: plan.timings.collision_check_ms,
             gmp_ms: None,

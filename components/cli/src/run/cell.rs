@@ -6,10 +6,10 @@
 //! A peer that dies or falls silent, a task that does not finish in time and
 //! Ctrl-C all end the run with a [`Report`] saying so, never a hang.
 
-use crate::cell_ready::{alive, blockers, Beats};
+use crate::cell_ready::{alive, blockers, Beats, HEARTBEAT_SILENCE};
 use crate::launch::{Launch, LaunchError, ProcessSpec};
-use crate::run_cmd_report::Report;
-use crate::run_cmd_watch::{Outcome, Watch};
+use crate::run::report::Report;
+use crate::run::watch::{Outcome, Watch};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -21,7 +21,6 @@ use tma_lcmtypes::tma::{
     CellState, Heartbeat, Sequence, SequenceFeedback, TaskRequest, TaskStatus,
 };
 
-pub use crate::cell_ready::HEARTBEAT_SILENCE;
 /// After `STATE_DONE`, how long pieces may settle before placement is judged.
 pub const SETTLE: Duration = Duration::from_millis(600);
 

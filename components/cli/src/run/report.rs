@@ -1,21 +1,8 @@
 //! The end of `tma run`: a short human summary and one JSON line.
 
+use crate::cell_judge::ContactEpisode;
 use serde::Serialize;
 use serde_json::Value;
-
-/// One arm–arm contact as MuJoCo reported it: consecutive `CELL_STATE`s with
-/// an arm–arm contact count as one.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ContactEpisode {
-    /// Simulated time of the first message showing it, s.
-    pub sim_time_s: f64,
-    /// The first pair of bodies in contact (model names).
-    pub body_a: String,
-    /// …
-    pub body_b: String,
-    /// Deepest penetration over the episode, m (the bridge reports `−distance`).
-    pub max_depth_m: f64,
-}
 
 /// Everything `tma run` reports about one task; serialised as its last line.
 #[derive(Clone, Debug, PartialEq, Serialize)]

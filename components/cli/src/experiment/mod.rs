@@ -1,12 +1,28 @@
 //! `tma experiment`: the paper's Section 4 on our cell, in process. Seeded
 //! random configurations run in parallel (rayon), each through every
-//! algorithm variant and strategy ([`crate::experiment_run`]), with `--mujoco`
-//! every plan also in the physics ([`crate::experiment_mujoco`]); the results
-//! go to `DIR/results.csv`, `DIR/tables.md` and `DIR/figures/`.
+//! algorithm variant and strategy, with `--mujoco` every plan also in the
+//! physics; the results go to `DIR/results.csv`, `DIR/tables.md` and
+//! `DIR/figures/`.
+//!
+//! This file is the command ([`Args`], [`run`]) and the whole experiment
+//! ([`execute`]); its parts:
+//!
+//! * [`configuration`]: one configuration, every variant and strategy on
+//!   it, and its CSV rows;
+//! * [`mujoco`]: one execution plan run in MuJoCo in process, judged as
+//!   `tma run` judges it (tested end to end in `mujoco_tests.rs`);
+//! * [`tables`](mod@tables): `tables.md`; [`figures`]: the box plots (SVG, PNG);
+//!   [`stats`]: means, quantiles, the Wilcoxon signed-rank test.
 
-use crate::experiment_figures::{box_plot_svg, write_png};
-use crate::experiment_run::{csv_rows, run_config, ConfigResult, CSV_HEADER, VARIANTS};
-use crate::experiment_tables::tables;
+pub mod configuration;
+pub mod figures;
+pub mod mujoco;
+pub mod stats;
+pub mod tables;
+
+use crate::experiment::configuration::{csv_rows, run_config, ConfigResult, CSV_HEADER, VARIANTS};
+use crate::experiment::figures::{box_plot_svg, write_png};
+use crate::experiment::tables::tables;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -35,7 +51,7 @@ pub struct ExperimentOptions {
     pub out: PathBuf,
     /// Show a progress bar on standard error.
     pub progress: bool,
-    /// Also run every plan in MuJoCo ([`crate::experiment_mujoco`]).
+    /// Also run every plan in MuJoCo ([`mujoco`]).
     pub mujoco: bool,
 }
 
@@ -69,7 +85,7 @@ fn figure_number(s: Strategy) -> usize {
 }
 
 /// Runs the experiment and writes its files.
-pub fn run(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
+pub fn execute(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
     let cell = Arc::new(Cell::load(&o.models)?);
     let figures = o.out.join("figures");
     std::fs::create_dir_all(&figures).with_context(|| format!("creating {}", figures.display()))?;
@@ -208,8 +224,8 @@ fn parse_strategy(s: &str) -> Result<Option<Strategy>, String> {
 }
 
 /// Runs `tma experiment` and prints where the results are.
-pub fn main(args: Args) -> anyhow::Result<()> {
-    let summary = run(&ExperimentOptions {
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let summary = execute(&ExperimentOptions {
         models: args.models,
         configs: args.configs,
         seed: args.seed,
@@ -230,7 +246,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         println!(
             "{} plans run in MuJoCo, wall per plan median {:.2} s",
             w.len(),
-            crate::experiment_stats::quantile(&w, 0.5)
+            crate::experiment::stats::quantile(&w, 0.5)
         );
     }
     for f in &summary.files {
@@ -238,3 +254,9 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// `--mujoco` end to end: the experiment's rows and one plan in MuJoCo. Part
+/// of this file, above both the configurations and the physics they use.
+#[cfg(test)]
+#[path = "mujoco_tests.rs"]
+mod mujoco_tests;

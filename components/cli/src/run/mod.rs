@@ -1,7 +1,27 @@
 //! `tma run`: the main job — launch the cell (or attach to one), send one
 //! pick-and-place task, follow it on the bus, print a summary and, as the last
 //! line on stdout, one JSON object. Exit status 1 when the task did not finish.
+//!
+//! This file is the command ([`Args`], [`run`]); the driver is in:
+//!
+//! * [`task`]: the `TMA_TASK_REQUEST` sent, and the command line's names of
+//!   its enumerations;
+//! * [`cell`]: launch or attach, wait for readiness, send the task, follow
+//!   it to the end, stop what was started;
+//! * [`watch`] (tests in `watch_tests.rs`): what the bus says about the task,
+//!   without I/O;
+//! * [`report`]: the summary and the JSON line.
 
+pub mod cell;
+pub mod report;
+pub mod task;
+pub mod watch;
+
+use crate::cell_judge::targets;
+use crate::launch::LaunchFile;
+use crate::run::cell::{prepare, run as run_task, RunConfig};
+use crate::run::task::{task_request, TaskChoice};
+use crate::run::watch::Watch;
 use anyhow::Context;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -10,11 +30,6 @@ use std::time::Duration;
 use tma_bus::runtime::now_utime;
 use tma_cell::scenario::{Scenario, DEFAULT_PIECES};
 use tma_cell::Cell;
-use tma_cli::cell_judge::targets;
-use tma_cli::launch::LaunchFile;
-use tma_cli::run_cmd_cell::{prepare, run as run_task, RunConfig};
-use tma_cli::run_cmd_task::{task_request, TaskChoice};
-use tma_cli::run_cmd_watch::Watch;
 
 /// Flags of `tma run`.
 #[derive(clap::Args)]

@@ -1,6 +1,7 @@
 use super::*;
 use tma_lcmtypes::tma::{ArmSequence, Contact, PieceState, Pose};
 
+/// A box alike only after a half turn (not square), so a quarter turn is off.
 fn target(id: i32) -> Target {
     Target {
         id,
@@ -8,6 +9,7 @@ fn target(id: i32) -> Target {
         pick: [0.1 * id as f64, 0.0, 0.0],
         place: [0.1 * id as f64, 0.5, 0.5],
         z: 0.8,
+        symmetry: 2,
     }
 }
 

@@ -2,15 +2,15 @@
 //! global motion planner's `TMA_TASK_STATUS`, CR-BILP's candidates and
 //! verdicts (`TMA_SEQUENCE` / `TMA_SEQUENCE_FEEDBACK`), and MuJoCo's view in
 //! `CELL_STATE` (arm–arm contacts, where the pieces are), judged by
-//! [`CellJudge`](crate::cell_judge::CellJudge).
+//! [`CellJudge`].
 //!
 //! [`Watch`] is fed decoded messages and answers with progress lines; it does
 //! no I/O, so its rules are unit-tested. [`Watch::report`] turns what it saw
-//! into the [`Report`](crate::run_cmd_report::Report) printed at the end.
+//! into the [`Report`] printed at the end.
 
 use crate::cell_judge::{CellJudge, Target};
-use crate::run_cmd_report::Report;
-use crate::run_cmd_task::{ALGORITHMS, OBJECTIVES, SAFE_POINTS, STRATEGIES};
+use crate::run::report::Report;
+use crate::run::task::{ALGORITHMS, OBJECTIVES, SAFE_POINTS, STRATEGIES};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use tma_lcmtypes::tma::{CellState, Sequence, SequenceFeedback, TaskRequest, TaskStatus};
@@ -88,7 +88,7 @@ impl Watch {
         if is_tp_plan {
             self.tp_plan = json;
             self.tp_planning_ms = Some(s.planning_ms);
-        } else if self.from_gmp(s, json.as_ref()) {
+        } else if self.is_from_gmp(s, json.as_ref()) {
             self.gmp_status = Some(s.clone());
         }
         if s.state == TaskStatus::STATE_EXECUTING && self.executing_since_s.is_none() {
@@ -135,7 +135,7 @@ impl Watch {
 
     /// Whether a status is the GMP's: executing or done, its plan summary, or
     /// any after it started executing (both planners send `STATE_FAILED`).
-    fn from_gmp(&self, s: &TaskStatus, json: Option<&Value>) -> bool {
+    fn is_from_gmp(&self, s: &TaskStatus, json: Option<&Value>) -> bool {
         matches!(
             s.state,
             TaskStatus::STATE_EXECUTING | TaskStatus::STATE_DONE
@@ -316,5 +316,5 @@ fn sequence_text(s: &Sequence) -> String {
 }
 
 #[cfg(test)]
-#[path = "run_cmd_watch_tests.rs"]
+#[path = "watch_tests.rs"]
 mod tests;
