@@ -7,7 +7,8 @@
 //! [`ArmController`], and encode one `IIWA_COMMAND` stamped with the status's
 //! `utime` (the driver's clock). Driver rules kept:
 //! * **start-up**: from the first status for `startup_delay_s` (default 0.3 s,
-//!   more than the driver's 0.25 s) nothing is commanded; each arm's setpoint
+//!   more than the driver's `START_COMMAND_GUARD_S`, 0.25 s, of
+//!   `tma_wire::drake_driver`) nothing is commanded; each arm's setpoint
 //!   follows the measured position, so the first command is the measured
 //!   position, never zero; trajectories are refused meanwhile.
 //! * **one command per status**, nothing commanded without a fresh status.
@@ -42,6 +43,7 @@ use crate::iiwa_frame::{command_len, encode_command, StatusFrame};
 use crate::limits::DOF;
 use tma_lcmtypes::tma::{ArmStatus, Estop, Heartbeat, JointTrajectory};
 use tma_lcmtypes::{EncodeError, Message};
+use tma_wire::drake_driver::START_COMMAND_GUARD_S;
 use tma_wire::PeerWatch;
 
 /// Timing and safety settings of the bridge.
@@ -49,7 +51,8 @@ use tma_wire::PeerWatch;
 pub struct BridgeConfig {
     /// The arms, in the order of their joint blocks in the driver's messages.
     pub arms: Vec<ArmConfig>,
-    /// No command for this long after the first status, s.
+    /// No command for this long after the first status, s; more than the
+    /// driver's [`START_COMMAND_GUARD_S`].
     pub startup_delay_s: f64,
     /// Status older than this is stale, s.
     pub stale_after_s: f64,
@@ -67,8 +70,8 @@ impl BridgeConfig {
             arms: vec![ArmConfig::iiwa14("left"), ArmConfig::iiwa14("right")],
             startup_delay_s: 0.3,
             stale_after_s: 0.015,
-            gmp_name: "tma-global-motion-planner".into(),
-            gmp_timeout_s: 1.0,
+            gmp_name: tma_wire::bridge_args::GMP_NAME.into(),
+            gmp_timeout_s: tma_wire::bridge_args::GMP_TIMEOUT_S,
         }
     }
 }
@@ -84,7 +87,11 @@ pub enum HoldCause {
     PlannerLost,
 }
 
-const STARTUP: &str = "driver start-up: no command in the first 0.25 s after the first IIWA_STATUS";
+/// The start-up reason in `ARM_STATUS` and the heartbeat, naming the driver's guard.
+fn startup_text() -> String {
+    format!("driver start-up: no command in the first {START_COMMAND_GUARD_S} s after the first IIWA_STATUS")
+}
+
 const NO_STATUS: &str = "no IIWA_STATUS yet";
 
 /// The arms' translator (see the module docs).
@@ -105,6 +112,7 @@ pub struct Bridge {
     status: Vec<ArmStatus>,
     status_buf: Vec<u8>,
     bad_status: u64,
+    startup: String,
 }
 
 impl Bridge {
@@ -146,6 +154,7 @@ impl Bridge {
             status,
             status_buf: Vec::with_capacity(4096),
             bad_status: 0,
+            startup: startup_text(),
         }
     }
 
@@ -184,7 +193,7 @@ impl Bridge {
         if self.cause.is_some() {
             Some(&self.reason)
         } else if !self.commanding {
-            Some(STARTUP)
+            Some(&self.startup)
         } else {
             None
         }
@@ -206,7 +215,7 @@ impl Bridge {
         } else if self.last_driver_utime.is_none() || !self.arms.iter().all(|a| a.initialized()) {
             Some(NO_STATUS)
         } else if !self.commanding {
-            Some(STARTUP)
+            Some(&self.startup)
         } else {
             None
         }
@@ -266,7 +275,7 @@ impl Bridge {
         let blocked = if self.cause.is_some() {
             Some(self.reason.as_str())
         } else if !self.commanding && self.arms[k].initialized() {
-            Some(STARTUP)
+            Some(self.startup.as_str())
         } else {
             None
         };
@@ -338,7 +347,7 @@ impl Bridge {
         }
         if previous == Some(HoldCause::StaleStatus) && cause != Some(HoldCause::StaleStatus) {
             // A driver that was silent may be a restarted one, which aborts on
-            // a command within 0.25 s of its first status: start up again.
+            // a command within its start guard of its first status: start up again.
             self.first_status = None;
             self.commanding = false;
         }
@@ -387,7 +396,7 @@ impl Bridge {
         let starting = arm.initialized() && !self.commanding && self.cause.is_none();
         let message = if starting {
             s.state = ArmStatus::STATE_HOLDING;
-            STARTUP
+            self.startup.as_str()
         } else {
             arm.message()
         };

@@ -72,7 +72,11 @@ fn nothing_is_commanded_in_the_start_up_window_then_the_measured_position() {
     }
     let (at, bytes) = first.expect("commands after start-up");
     assert!(
-        at - 5_000_000 >= 250_000,
+        BridgeConfig::two_iiwa().startup_delay_s > START_COMMAND_GUARD_S,
+        "the default start-up delay must outlast the driver's guard"
+    );
+    assert!(
+        (at - 5_000_000) as f64 * 1e-6 >= START_COMMAND_GUARD_S,
         "first command {} µs after the first status",
         at - 5_000_000
     );
@@ -318,6 +322,12 @@ fn readiness_says_why_until_the_start_up_window_is_over() {
     let s = ArmStatus::decode(b.arm_status(0, WALL).unwrap()).unwrap();
     assert_eq!((s.num_joints, s.state), (7, ArmStatus::STATE_HOLDING));
     assert!(s.message.contains("start-up"), "{}", s.message);
+    assert!(
+        s.message
+            .contains(&format!("first {START_COMMAND_GUARD_S} s")),
+        "{}",
+        s.message
+    );
     let (mut b, _, w) = started();
     assert_eq!(b.not_ready(), None);
     let s = ArmStatus::decode(b.arm_status(0, w).unwrap()).unwrap();

@@ -12,14 +12,17 @@
 //! its clock sync has settled.
 //!
 //! It is strict where the real driver is, so a bridge bug ends the run
-//! loudly ([`Abort`]): a command within 0.25 s of the first status, a
-//! command with the wrong joint count or non-finite values, and — a stand-in
-//! for the controller's own motion supervision — a setpoint more than
+//! loudly ([`Abort`]), with the driver's rules of `tma_wire::drake_driver`
+//! (shared with the sim bridge's emulation): a command within
+//! `START_COMMAND_GUARD_S` (0.25 s) of the first status, a command with the
+//! wrong joint count or non-finite values, and — a stand-in for the
+//! controller's own motion supervision — a setpoint more than
 //! `max_step_rad` from the previous one.
 
 use std::time::{Duration, Instant};
 use tma_bus::Lcm;
 use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
+use tma_wire::drake_driver::{check_command, CommandChecks};
 
 /// What the emulated driver does.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,8 +37,6 @@ pub struct DriverConfig {
     pub initial: Vec<f64>,
     /// Largest setpoint change accepted between two commands, rad; 0 = no check.
     pub max_step_rad: f64,
-    /// Commands this soon after the first status abort the driver, s.
-    pub startup_guard_s: f64,
     /// Statuses sent with `utime` -1 first, as the real driver does until its
     /// clock sync settles (it uses 200).
     pub unsynced_statuses: u64,
@@ -46,7 +47,7 @@ pub struct DriverConfig {
 }
 
 impl DriverConfig {
-    /// Two arms, 5 ms, direct tracking, a bent pose (nothing at zero), 0.25 s guard, 0.05 rad step check.
+    /// Two arms, 5 ms, direct tracking, a bent pose (nothing at zero), 0.05 rad step check.
     pub fn two_arms() -> DriverConfig {
         let arm = [0.3, 0.5, -0.2, -1.2, 0.1, 0.8, 0.05];
         let mut right = arm;
@@ -57,7 +58,6 @@ impl DriverConfig {
             lag_s: 0.0,
             initial: arm.iter().chain(&right).copied().collect(),
             max_step_rad: 0.05,
-            startup_guard_s: 0.25,
             unsynced_statuses: 20,
             clock_start_s: 0.0,
             clock_drift_ppm: 0.0,
@@ -71,42 +71,9 @@ impl DriverConfig {
     }
 }
 
-/// Why the emulated driver stopped, as the real one would.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum Abort {
-    /// A command came too early.
-    #[error("command {after_s:.3} s after the first status, within the driver's {guard_s} s start-up window")]
-    TooEarly {
-        /// Time from the first status, s.
-        after_s: f64,
-        /// The window, s.
-        guard_s: f64,
-    },
-    /// The command's size is wrong.
-    #[error("command has {found} joint positions, the driver has {expected} joints")]
-    JointCount {
-        /// Joints of the driver.
-        expected: usize,
-        /// `num_joints` of the command.
-        found: i32,
-    },
-    /// A NaN or infinite setpoint.
-    #[error("command joint {joint} is not finite")]
-    NotFinite {
-        /// The joint.
-        joint: usize,
-    },
-    /// The setpoint jumped.
-    #[error("setpoint of joint {joint} jumped {step:.4} rad in one command (limit {limit})")]
-    Jump {
-        /// The joint.
-        joint: usize,
-        /// The change, rad.
-        step: f64,
-        /// The limit, rad.
-        limit: f64,
-    },
-}
+/// Why the emulated driver stopped, as the real one would (the rules are
+/// `tma_wire::drake_driver`'s, shared with the sim bridge's emulation).
+pub use tma_wire::drake_driver::DriverAbort as Abort;
 
 /// The driver's joints and rules, pure.
 #[derive(Clone, Debug)]
@@ -138,40 +105,20 @@ impl DriverModel {
         }
     }
 
-    /// Takes one command received at `now_utime`.
+    /// Takes one command received at `now_utime`: drake-iiwa-driver's rules
+    /// ([`check_command`]; a command before the first status counts as 0 s
+    /// after it, so it aborts as too early) and the largest setpoint step.
     pub fn on_command(&mut self, c: &LcmtIiwaCommand, now_utime: i64) -> Result<(), Abort> {
         let after_s = self
             .first_status
             .map(|t| (now_utime - t) as f64 * 1e-6)
             .unwrap_or(0.0);
-        if after_s < self.cfg.startup_guard_s {
-            return Err(Abort::TooEarly {
-                after_s,
-                guard_s: self.cfg.startup_guard_s,
-            });
-        }
-        if c.joint_position.len() != self.q.len() {
-            return Err(Abort::JointCount {
-                expected: self.q.len(),
-                found: c.num_joints,
-            });
-        }
-        if let Some(joint) = c.joint_position.iter().position(|x| !x.is_finite()) {
-            return Err(Abort::NotFinite { joint });
-        }
         let previous = self.command.as_deref().unwrap_or(&self.q);
-        if self.cfg.max_step_rad > 0.0 {
-            for (joint, (a, b)) in previous.iter().zip(&c.joint_position).enumerate() {
-                let step = (a - b).abs();
-                if step > self.cfg.max_step_rad {
-                    return Err(Abort::Jump {
-                        joint,
-                        step,
-                        limit: self.cfg.max_step_rad,
-                    });
-                }
-            }
-        }
+        let checks = CommandChecks {
+            limits: None,
+            max_step: (self.cfg.max_step_rad > 0.0).then_some((previous, self.cfg.max_step_rad)),
+        };
+        check_command(c, self.q.len(), Some(after_s), &checks)?;
         self.command = Some(c.joint_position.clone());
         self.commands += 1;
         Ok(())

@@ -1,7 +1,8 @@
 //! Prints this crate's benchmark medians and the realtime factors: of the physics
 //! (`dt / sim_step`) and of the bridge (`1e6 / sim_realtime_factor`).
 //!
-//! `cargo run --release -p tma-sim-bridge --example sim_bench` (until `tma bench` gathers it).
+//! `cargo run --release -p tma-sim-bridge --example sim_bench` (`tma bench`
+//! runs the same benchmarks among the project's, without the factors).
 
 use tma_bench::{measure, Budget};
 use tma_sim_bridge::bench::{benches, cell_mjcf_path, realtime_factor, realtime_factor_of_median};
@@ -17,6 +18,10 @@ fn main() {
         }
     };
     for mut b in benches() {
+        if let Err(e) = b.check() {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
         let m = measure(&mut b, Budget::default());
         println!(
             "{:<22} median {:>8.1} µs  p10 {:>8.1}  p90 {:>8.1}  ({} runs)  {}",

@@ -20,8 +20,9 @@
 //!   median is 50× ([`realtime_factor`]).
 //!
 //! The cell comes from `$TMA_CELL_MJCF` or else `models/cell.xml` of the
-//! workspace; when it is missing or does not load, [`benches`] logs why and
-//! returns no entries rather than a meaningless number.
+//! workspace; when it is missing or does not load, [`benches`] lists each
+//! benchmark with that error (`tma_bench::Bench::failed`), never a
+//! meaningless number.
 
 use std::path::{Path, PathBuf};
 
@@ -46,30 +47,41 @@ pub fn cell_mjcf_path() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/cell.xml"))
 }
 
-/// This crate's benchmarks on the generated cell (none when the cell does not load).
+/// Name and description of each benchmark (also of its set-up failure).
+const SIM_STEP: (&str, &str) = (
+    "sim_step",
+    "one physics step of the two-arm cell, both arms moving",
+);
+const MJ_STEP: (&str, &str) = (
+    "mj_step",
+    "one bare mj_step of the two-arm cell, both arms' position servos swinging (no CellSim)",
+);
+const REALTIME: (&str, &str) = (
+    "sim_realtime_factor",
+    "one simulated second of the bridge at --speed max (physics + messages, no network); factor = 1e6 / median µs",
+);
+
+/// This crate's benchmarks on the generated cell, each on a cell of its own;
+/// when the cell does not load, each is listed with the error
+/// ([`Bench::failed`]), so `tma bench` names it rather than leaving it out.
 pub fn benches() -> Vec<Bench> {
-    let path = cell_mjcf_path();
+    benches_on(&cell_mjcf_path())
+}
+
+/// [`benches`] on the cell MJCF at `path`.
+pub fn benches_on(path: &Path) -> Vec<Bench> {
     let specs = [ArmSpec::standard("left"), ArmSpec::standard("right")];
-    match CellSim::from_file(&path, &specs, SimOptions::default()) {
-        Ok(sim) => {
-            let mut v = vec![step_bench(sim)];
-            let load = || CellSim::from_file(&path, &specs, SimOptions::default());
-            match (load(), load()) {
-                (Ok(raw), Ok(sim)) => {
-                    v.push(mj_step_bench(raw));
-                    v.push(realtime_bench(sim));
-                }
-                (Err(e), _) | (_, Err(e)) => {
-                    tracing::warn!("mj_step, sim_realtime_factor skipped: {e}")
-                }
-            }
-            v
+    let on_a_cell = |(name, what): (&'static str, &'static str), bench: fn(CellSim) -> Bench| {
+        match CellSim::from_file(path, &specs, SimOptions::default()) {
+            Ok(sim) => bench(sim),
+            Err(e) => Bench::failed(name, what, format!("{}: {e}", path.display())),
         }
-        Err(e) => {
-            tracing::warn!("sim benches skipped: {}: {e}", path.display());
-            vec![]
-        }
-    }
+    };
+    vec![
+        on_a_cell(SIM_STEP, step_bench),
+        on_a_cell(MJ_STEP, mj_step_bench),
+        on_a_cell(REALTIME, realtime_bench),
+    ]
 }
 
 /// Both arms swing ±0.2 rad (within limits) around their start position and back, in `period` s.
@@ -100,21 +112,17 @@ fn swing(sim: &mut CellSim, period: f64) -> Result<(), PhysicsError> {
 pub fn step_bench(mut sim: CellSim) -> Bench {
     let period = 2.0;
     let mut next_swing = sim.time();
-    Bench::new(
-        "sim_step",
-        "one physics step of the two-arm cell, both arms moving",
-        move || {
-            if sim.time() >= next_swing {
-                if let Err(e) = swing(&mut sim, period) {
-                    tracing::warn!("sim_step: cannot start the swing: {e}");
-                }
-                next_swing = sim.time() + period;
+    Bench::new(SIM_STEP.0, SIM_STEP.1, move || {
+        if sim.time() >= next_swing {
+            if let Err(e) = swing(&mut sim, period) {
+                tracing::warn!("sim_step: cannot start the swing: {e}");
             }
-            if let Err(e) = sim.step() {
-                tracing::error!("sim_step: {e}");
-            }
-        },
-    )
+            next_swing = sim.time() + period;
+        }
+        if let Err(e) = sim.step() {
+            tracing::error!("sim_step: {e}");
+        }
+    })
 }
 
 /// The `mj_step` benchmark over a given cell: one bare `mj_step` per repetition
@@ -130,26 +138,22 @@ pub fn mj_step_bench(mut sim: CellSim) -> Bench {
             (l.actuators.clone(), l.dofs.clone(), l.limits.clone(), q0)
         })
         .collect();
-    Bench::new(
-        "mj_step",
-        "one bare mj_step of the two-arm cell, both arms' position servos swinging (no CellSim)",
-        move || {
-            let (model, data) = sim.model_and_data_mut();
-            let t = data.time();
-            let out = 0.1 * (1.0 - (2.0 * std::f64::consts::PI * t / period).cos());
-            for (actuators, dofs, limits, q0) in &arms {
-                for i in 0..actuators.len() {
-                    let (lo, hi) = limits[i];
-                    data.ctrl_mut()[actuators[i]] = (q0[i] + out).min(hi - 0.01).max(lo + 0.01);
-                    let bias = data.qfrc_bias()[dofs[i]];
-                    data.qfrc_applied_mut()[dofs[i]] = bias;
-                }
+    Bench::new(MJ_STEP.0, MJ_STEP.1, move || {
+        let (model, data) = sim.model_and_data_mut();
+        let t = data.time();
+        let out = 0.1 * (1.0 - (2.0 * std::f64::consts::PI * t / period).cos());
+        for (actuators, dofs, limits, q0) in &arms {
+            for i in 0..actuators.len() {
+                let (lo, hi) = limits[i];
+                data.ctrl_mut()[actuators[i]] = (q0[i] + out).min(hi - 0.01).max(lo + 0.01);
+                let bias = data.qfrc_bias()[dofs[i]];
+                data.qfrc_applied_mut()[dofs[i]] = bias;
             }
-            if let Err(e) = model.step(data) {
-                tracing::error!("mj_step: {e}");
-            }
-        },
-    )
+        }
+        if let Err(e) = model.step(data) {
+            tracing::error!("mj_step: {e}");
+        }
+    })
 }
 
 /// The `sim_realtime_factor` benchmark over a given cell: one simulated second of the bridge per repetition.
@@ -157,7 +161,7 @@ pub fn realtime_bench(sim: CellSim) -> Bench {
     let pieces = (0..sim.layout().pieces.len())
         .map(|index| crate::bridge::translate::BusPiece {
             index,
-            id: index as i32 + 1,
+            id: tma_wire::bus_piece_id(index),
         })
         .collect();
     let mut bridge =
@@ -165,26 +169,22 @@ pub fn realtime_bench(sim: CellSim) -> Bench {
     let period = 2.0;
     let mut next_swing = 0.0;
     let mut bytes = 0usize;
-    Bench::new(
-        "sim_realtime_factor",
-        "one simulated second of the bridge at --speed max (physics + messages, no network); factor = 1e6 / median µs",
-        move || {
-            let end = bridge.time() + 1.0;
-            while bridge.time() < end {
-                if bridge.time() >= next_swing {
-                    let sim = bridge.sim_mut();
-                    if let Err(e) = swing(sim, period) {
-                        tracing::warn!("sim_realtime_factor: cannot start the swing: {e}");
-                    }
-                    next_swing = bridge.time() + period;
+    Bench::new(REALTIME.0, REALTIME.1, move || {
+        let end = bridge.time() + 1.0;
+        while bridge.time() < end {
+            if bridge.time() >= next_swing {
+                let sim = bridge.sim_mut();
+                if let Err(e) = swing(sim, period) {
+                    tracing::warn!("sim_realtime_factor: cannot start the swing: {e}");
                 }
-                if let Err(e) = bridge.step(0, &mut |_, b| bytes += b.len()) {
-                    tracing::error!("sim_realtime_factor: {e}");
-                    return;
-                }
+                next_swing = bridge.time() + period;
             }
-        },
-    )
+            if let Err(e) = bridge.step(0, &mut |_, b| bytes += b.len()) {
+                tracing::error!("sim_realtime_factor: {e}");
+                return;
+            }
+        }
+    })
 }
 
 #[cfg(test)]
@@ -196,5 +196,16 @@ mod tests {
         assert_eq!(realtime_factor(0.002, 40.0), 50.0);
         assert_eq!(realtime_factor(0.001, 10.0), 100.0);
         assert_eq!(realtime_factor_of_median(20_000.0), 50.0);
+    }
+
+    #[test]
+    fn a_cell_that_does_not_load_lists_every_benchmark_with_the_error() {
+        let benches = benches_on(Path::new("/nonexistent/cell.xml"));
+        let names: Vec<_> = benches.iter().map(|b| b.name).collect();
+        assert_eq!(names, ["sim_step", "mj_step", "sim_realtime_factor"]);
+        for b in &benches {
+            let e = b.check().expect_err("a set-up error");
+            assert!(e.to_string().contains("/nonexistent/cell.xml"), "{e}");
+        }
     }
 }

@@ -6,7 +6,7 @@ use crate::{Processes, Recorder};
 use std::time::Duration;
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
-use tma_cli::run_cmd_task::pieces;
+use tma_cli::run::task::pieces;
 use tma_lcmtypes::{channels, tma};
 
 /// The committed models folder.
@@ -35,6 +35,21 @@ pub fn task(
         pieces,
         ..Default::default()
     }
+}
+
+/// Sends task `id` of the seeded scenario `seed` (R-BILP, hybrid, executed,
+/// balance AUTO) on `TMA_TASK_REQUEST`.
+pub fn send_task(bus: &Recorder, id: i64, seed: u64) {
+    bus.publish(
+        channels::TASK_REQUEST,
+        &task(
+            id,
+            tma::TaskRequest::ALGORITHM_R_BILP,
+            false,
+            seed,
+            tma::TaskRequest::BALANCE_AUTO,
+        ),
+    );
 }
 
 /// The planners (both MPs, TP, GMP with `--bridge-timeout-s 2` and

@@ -2,7 +2,8 @@
 //! the emulated gripper started on a free port, the trajectories and gripper
 //! commands they send, and the check that commands never jump.
 
-use crate::{bin, moves, Processes};
+use crate::binaries::bin;
+use crate::{moves, Processes};
 use std::time::{Duration, Instant};
 use tma_hw_bridge::limits::JointLimits;
 use tma_lcmtypes::drake::LcmtIiwaCommand;

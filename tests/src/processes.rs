@@ -1,7 +1,7 @@
 //! [`Processes`]: the children of one test on its LCM URL, each with its
 //! output in a log folder, all killed when the test ends (passed or failed).
 
-use crate::{bin, log_dir};
+use crate::binaries::{bin, log_dir};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

@@ -2,8 +2,9 @@
 //! share: `tma-sim-bridge` on a URL of its own with a [`Recorder`] on it, and
 //! the first status of an arm.
 
+use crate::binaries::unique_url;
 use crate::cell_tasks::MODELS;
-use crate::{unique_url, Processes, Recorder};
+use crate::{Processes, Recorder};
 use std::time::Duration;
 use tma_lcmtypes::channels;
 use tma_lcmtypes::tma::ArmStatus;

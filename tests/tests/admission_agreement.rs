@@ -12,7 +12,7 @@ use std::sync::Arc;
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
 use tma_cli::pipeline::{strategy_options, Task};
-use tma_global_motion_planner::dispatch::{Dispatch, Dwells};
+use tma_global_motion_planner::execution::dispatch::{Dispatch, Dwells};
 use tma_global_motion_planner::{SafePointSearch, Strategy as GmpStrategy};
 use tma_hw_bridge::arm::{ArmConfig, ArmController};
 use tma_integration_tests::cell_tasks::MODELS;
@@ -183,7 +183,7 @@ fn both_bridges_admit_the_gmps_planned_trajectories() {
         let d = Dispatch::new(
             &planned.plan,
             STEPS as f64 * 0.002 + 0.5,
-            Dwells::default(),
+            Dwells::from_cell(&cell),
             1,
         );
         let (_, msg) = d

@@ -10,7 +10,7 @@
 //!   start lead): the task fails with the bridge's reason, no gripper moves.
 
 use std::time::{Duration, Instant};
-use tma_integration_tests::cell_tasks::{outcome, planners, task, MODELS};
+use tma_integration_tests::cell_tasks::{outcome, planners, send_task, MODELS};
 use tma_integration_tests::moves::max_abs_diff;
 use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::{channels, tma};
@@ -30,20 +30,6 @@ fn cell(procs: &mut Processes, bus: &Recorder, extra: &[&str], gmp_args: &[&str]
         bus.wait_heartbeat("tma-sim-bridge", Some("ready"), Duration::from_secs(30)),
         "{}",
         procs.stderr_of("sim")
-    );
-}
-
-/// Sends task `id` (R-BILP, hybrid, executed).
-fn execute(bus: &Recorder, id: i64) {
-    bus.publish(
-        channels::TASK_REQUEST,
-        &task(
-            id,
-            tma::TaskRequest::ALGORITHM_R_BILP,
-            false,
-            SEED,
-            tma::TaskRequest::BALANCE_AUTO,
-        ),
     );
 }
 
@@ -113,7 +99,7 @@ fn a_bridge_that_stops_answering_mid_run_fails_the_task_and_motion_stops() {
     let mut procs = Processes::new("gmp_failures-silent", &url);
     // Real time, so that the run is well under way when the bridge pauses.
     cell(&mut procs, &bus, &["--speed", "1.0"], &[]);
-    execute(&bus, 11);
+    send_task(&bus, 11, SEED);
     executing_past(&bus, &procs, 11, 1.0);
     procs.signal("sim", libc::SIGSTOP);
     let paused = Instant::now();
@@ -150,7 +136,7 @@ fn an_arm_off_its_plan_beyond_the_tolerance_stops_the_run() {
         &["--speed", "max"],
         &["--tracking-tolerance-rad", "0.0005"],
     );
-    execute(&bus, 12);
+    send_task(&bus, 12, SEED);
     executing_past(&bus, &procs, 12, 0.0);
     let failed = outcome(&bus, &procs, 12, Duration::from_secs(30));
     assert_eq!(failed.state, tma::TaskStatus::STATE_FAILED);
@@ -185,7 +171,7 @@ fn a_refused_trajectory_fails_the_task_with_the_bridges_reason() {
         &["--speed", "max", "--max-ahead-s", "0.1"],
         &[],
     );
-    execute(&bus, 13);
+    send_task(&bus, 13, SEED);
     let failed = outcome(&bus, &procs, 13, Duration::from_secs(60));
     assert_eq!(failed.state, tma::TaskStatus::STATE_FAILED);
     assert!(

@@ -13,7 +13,7 @@
 use serde_json::Value;
 use std::path::Path;
 use std::time::{Duration, Instant};
-use tma_integration_tests::cell_tasks::{planners, task};
+use tma_integration_tests::cell_tasks::{planners, send_task};
 use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::{channels, tma};
 
@@ -92,16 +92,7 @@ fn the_gmp_refuses_a_task_at_once_when_the_bridge_is_not_ready() {
 
     let id = 21;
     let sent = Instant::now();
-    bus.publish(
-        channels::TASK_REQUEST,
-        &task(
-            id,
-            tma::TaskRequest::ALGORITHM_R_BILP,
-            false,
-            3,
-            tma::TaskRequest::BALANCE_AUTO,
-        ),
-    );
+    send_task(&bus, id, 3);
     let failed = bus
         .wait_for::<tma::TaskStatus>(channels::TASK_STATUS, Duration::from_secs(10), |s| {
             s.request_id == id && s.state == tma::TaskStatus::STATE_FAILED

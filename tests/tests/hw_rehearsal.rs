@@ -129,7 +129,10 @@ fn a_scripted_pick_and_place_runs_on_both_arms() {
             if worst < 1e-6 {
                 break;
             }
-            assert!(std::time::Instant::now() < end, "{arm} not home: {worst} rad off");
+            assert!(
+                std::time::Instant::now() < end,
+                "{arm} not home: {worst} rad off"
+            );
             std::thread::sleep(Duration::from_millis(20));
         }
     }

@@ -11,7 +11,7 @@
 //! Real-time tests: the driver emulator runs at the wall clock.
 
 use std::time::{Duration, Instant};
-use tma_integration_tests::cell_tasks::{planners, task};
+use tma_integration_tests::cell_tasks::{planners, send_task};
 use tma_integration_tests::hw::{emulated_cell, segment};
 use tma_integration_tests::realtime::one_at_a_time;
 use tma_integration_tests::{unique_url, Processes, Recorder};
@@ -47,16 +47,7 @@ fn the_arms_stand_still_within_1_5_s_of_the_gmp_being_killed() {
     emulated_cell(&mut procs, &bus, &[]);
     planners(&mut procs, &bus, &[]);
     let id = 71;
-    bus.publish(
-        channels::TASK_REQUEST,
-        &task(
-            id,
-            tma::TaskRequest::ALGORITHM_R_BILP,
-            false,
-            SEED,
-            tma::TaskRequest::BALANCE_AUTO,
-        ),
-    );
+    send_task(&bus, id, SEED);
     bus.wait_for::<tma::TaskStatus>(channels::TASK_STATUS, Duration::from_secs(60), |s| {
         s.request_id == id && s.state == tma::TaskStatus::STATE_EXECUTING && s.executed_s > 1.0
     })

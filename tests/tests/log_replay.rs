@@ -18,7 +18,7 @@ use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
 use tma_integration_tests::{bin, lcm_log, log_dir, unique_url, Processes, Recorder};
 use tma_lcmtypes::{channels, tma};
-use tma_motion_planner::service::pose_from_frame;
+use tma_wire::convert::pose_from_frame;
 
 const PROBE: &str = "LOG_REPLAY_PROBE";
 const SELF_TEST: &str = "LCM_SELF_TEST";

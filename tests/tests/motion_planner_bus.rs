@@ -6,7 +6,7 @@ use std::time::Duration;
 use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::tma::{Estimate, EstimateRequest, MotionSegment, Node, Plan, PlanRequest, Pose};
-use tma_motion_planner::service::trajectory_from_msg;
+use tma_wire::convert::trajectory_from_msg;
 
 const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
 

@@ -4,8 +4,10 @@
 //! commands followed).
 
 use std::time::{Duration, Instant};
+use tma_cell::scenario::Scenario;
 use tma_cell::simple_round::PlanarPose;
 use tma_cell::Cell;
+use tma_cli::cell_judge::{is_placed, targets, yaw_error, yaw_of};
 use tma_integration_tests::cell_tasks::MODELS;
 use tma_integration_tests::moves::{cubic, max_abs_diff};
 use tma_integration_tests::sim::{bridge, first_status, TIMEOUT};
@@ -13,7 +15,7 @@ use tma_integration_tests::{log_dir, Recorder};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
 use tma_lcmtypes::tma::{ArmStatus, CellState, Contact, GripperCommand, GripperStatus};
-use tma_motion_planner::service::trajectory_to_msg;
+use tma_wire::convert::trajectory_to_msg;
 
 fn cell() -> Cell {
     Cell::load(MODELS).expect("models")
@@ -81,7 +83,9 @@ fn lean_towards_the_middle(arm: &tma_cell::Arm) -> [f64; 7] {
     }
 }
 
-/// Tolerance: the piece rests within 1 cm and 5° (modulo the box's quarter-turn symmetry) of its slot.
+/// The piece ends placed as `tma run` judges it (`cell_judge::is_placed`),
+/// and within 1 cm and 5° of its slot, tighter than the judge (the yaw modulo
+/// the piece's symmetry, as the judge takes it: `cell_judge::yaw_error`).
 #[test]
 fn a_pick_and_place_over_the_bus_puts_the_piece_in_its_slot() {
     let cell = cell();
@@ -167,11 +171,15 @@ fn a_pick_and_place_over_the_bus_puts_the_piece_in_its_slot() {
     let p = settled.pieces.iter().find(|p| p.id == 1).expect("red");
     let (pos, q) = (p.pose.position, p.pose.quaternion);
     let err = (pos[0] - slot.x).hypot(pos[1] - slot.y);
-    let yaw = 2.0 * q[3].atan2(q[0]);
-    let d = (yaw - slot.yaw).rem_euclid(std::f64::consts::FRAC_PI_2);
-    let dyaw = d.min(std::f64::consts::FRAC_PI_2 - d).to_degrees();
+    let dyaw = yaw_error(yaw_of(&q), slot.yaw, cell.piece_symmetry()).to_degrees();
     println!("bus pick and place: {err:.4} m, {dyaw:.2} deg from the slot");
     assert!(err < 0.01 && dyaw < 5.0, "{err} m, {dyaw} deg");
+    let scenario = Scenario::load(&file).expect("scenario");
+    let target = &targets(&cell, &scenario)[0];
+    assert!(
+        is_placed(target, p),
+        "not placed by the judge: {p:?}, {target:?}"
+    );
     assert_eq!(p.held_by, "");
 }
 

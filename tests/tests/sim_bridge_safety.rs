@@ -13,8 +13,8 @@
 
 use std::time::{Duration, Instant};
 use tma_integration_tests::cell_tasks::MODELS;
-use tma_integration_tests::sim::{first_status, TIMEOUT};
 use tma_integration_tests::realtime::one_at_a_time;
+use tma_integration_tests::sim::{first_status, TIMEOUT};
 use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::tma::{ArmStatus, Estop, JointTrajectory};
 use tma_lcmtypes::{channels, Message};

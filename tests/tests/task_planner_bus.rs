@@ -5,7 +5,7 @@
 use std::time::Duration;
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
-use tma_cli::run_cmd_task::pieces;
+use tma_cli::run::task::pieces;
 use tma_integration_tests::{unique_url, Processes, Recorder};
 use tma_lcmtypes::{channels, tma};
 

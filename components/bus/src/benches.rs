@@ -1,6 +1,6 @@
 //! Benchmarks of the bus: encoding and a full publish → dispatch round trip.
 
-use crate::Lcm;
+use crate::{BusError, Lcm};
 use std::time::Duration;
 use tma_bench::Bench;
 use tma_lcmtypes::tma::JointTrajectory;
@@ -21,30 +21,64 @@ fn trajectory(n: usize) -> JointTrajectory {
     }
 }
 
-/// The bus benchmarks for `tma bench`.
+/// The bus benchmarks for `tma bench`. A benchmark whose set-up fails (the
+/// message does not encode, `memq://` does not open) stays listed under its
+/// name with the error ([`Bench::from_setup`]), so `tma bench` reports it
+/// instead of leaving it out.
 pub fn benches() -> Vec<Bench> {
     let traj = trajectory(200);
-    let bytes = traj.encode().unwrap_or_default();
-    let mut out = vec![Bench::new(
-        "lcm_encode_decode_trajectory",
-        "encode + decode a 200-point 7-joint joint_trajectory_t",
+    let bytes = traj.encode();
+    let encode_decode = bytes.clone().map(|_| {
         move || {
             let b = traj.encode().unwrap_or_default();
             std::hint::black_box(JointTrajectory::decode(&b).ok());
-        },
-    )];
-    if let Ok(mut lcm) = Lcm::new("memq://") {
-        if let Ok((_, inbox)) = lcm.inbox::<JointTrajectory>("BENCH") {
-            out.push(Bench::new(
-                "lcm_memq_round_trip",
-                "publish a 200-point trajectory on memq:// and dispatch it to a typed handler",
-                move || {
-                    let _ = lcm.publish_raw("BENCH", &bytes);
-                    let _ = lcm.handle_timeout(Duration::from_millis(100));
-                    std::hint::black_box(inbox.try_recv().ok());
-                },
-            ));
+        }
+    });
+    vec![
+        Bench::from_setup(
+            "lcm_encode_decode_trajectory",
+            "encode + decode a 200-point 7-joint joint_trajectory_t",
+            encode_decode,
+        ),
+        Bench::from_setup(
+            "lcm_memq_round_trip",
+            "publish a 200-point trajectory on memq:// and dispatch it to a typed handler",
+            bytes
+                .map_err(|source| BusError::Encode {
+                    channel: "BENCH".into(),
+                    type_name: JointTrajectory::TYPE_NAME,
+                    source,
+                })
+                .and_then(round_trip),
+        ),
+    ]
+}
+
+/// One publish of `bytes` on `memq://` and its dispatch to a typed inbox.
+fn round_trip(bytes: Vec<u8>) -> Result<impl FnMut() + Send + 'static, BusError> {
+    let mut lcm = Lcm::new("memq://")?;
+    let (_, inbox) = lcm.inbox::<JointTrajectory>("BENCH")?;
+    Ok(move || {
+        let _ = lcm.publish_raw("BENCH", &bytes);
+        let _ = lcm.handle_timeout(Duration::from_millis(100));
+        std::hint::black_box(inbox.try_recv().ok());
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_benchmarks_are_set_up() {
+        let benches = benches();
+        let names: Vec<_> = benches.iter().map(|b| b.name).collect();
+        assert_eq!(
+            names,
+            ["lcm_encode_decode_trajectory", "lcm_memq_round_trip"]
+        );
+        for b in &benches {
+            assert_eq!(b.check(), Ok(()), "{}", b.name);
         }
     }
-    out
 }

@@ -4,6 +4,7 @@
     non_upper_case_globals,
     non_snake_case,
     dead_code,
-    missing_docs
+    missing_docs,
+    clippy::upper_case_acronyms
 )]
 include!(concat!(env!("OUT_DIR"), "/lcm_bindings.rs"));

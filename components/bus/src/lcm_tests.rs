@@ -109,8 +109,10 @@ fn bad_urls_and_channel_names_are_clear_errors() {
 #[test]
 fn inconsistent_messages_are_refused_before_the_wire() {
     let lcm = Lcm::new("memq://").unwrap();
-    let mut status = tma_lcmtypes::drake::LcmtIiwaStatus::default();
-    status.num_joints = 7; // but every array is empty
+    let status = tma_lcmtypes::drake::LcmtIiwaStatus {
+        num_joints: 7, // but every array is empty
+        ..Default::default()
+    };
     let e = lcm.publish("IIWA_STATUS", &status).unwrap_err();
     assert!(matches!(e, BusError::Encode { .. }), "{e}");
 }

@@ -35,7 +35,10 @@ impl Stats {
             c.last_error = Some(format!("as {type_name}: {err}"));
             c.undecodable
         });
-        if n <= LOG_FIRST || n % 1000 == 0 {
+        // `n % 1000`: `is_multiple_of` is newer than the workspace's rust-version (1.80).
+        #[allow(clippy::manual_is_multiple_of)]
+        let every_thousandth = n % 1000 == 0;
+        if n <= LOG_FIRST || every_thousandth {
             tracing::warn!(channel, type_name, count = n, error = %err, "undecodable message dropped");
         }
     }

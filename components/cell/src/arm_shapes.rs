@@ -166,7 +166,7 @@ impl ArmModel {
     /// apart in the chain, and not already touching at the zero configuration
     /// (the usual "adjacent or always in contact" exclusions).
     pub fn self_collision_pairs(&self) -> Vec<(usize, usize)> {
-        let frames = self.fk(&crate::Frame::IDENTITY, &[0.0; DOF]);
+        let frames = self.fk(&crate::frame::Frame::IDENTITY, &[0.0; DOF]);
         let shapes = ArmShapes::new(self, &frames, None);
         let mut out = Vec::new();
         for i in 0..shapes.len {
@@ -224,7 +224,7 @@ mod tests {
         let radii = arm.model.motion_radii(0.05);
         // Joint 1's bound must cover the TCP's distance from the base axis when stretched.
         let q = [0.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0];
-        let tcp = arm.model.fk_tcp(&crate::Frame::IDENTITY, &q).p;
+        let tcp = arm.model.fk_tcp(&crate::frame::Frame::IDENTITY, &q).p;
         assert!(radii[0] >= tcp.xy().norm());
         assert!(radii.windows(2).all(|w| w[0] >= w[1] - 1e-12), "{radii:?}");
     }

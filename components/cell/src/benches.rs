@@ -33,7 +33,7 @@ pub fn benches() -> Vec<Bench> {
 
     let poses: Vec<_> = qs
         .iter()
-        .map(|q| arm.model.fk_tcp(&crate::Frame::IDENTITY, q))
+        .map(|q| arm.model.fk_tcp(&crate::frame::Frame::IDENTITY, q))
         .collect();
     let (a, seed) = (arm.clone(), arm.home);
     let mut i = 0;
@@ -133,7 +133,7 @@ pub fn benches() -> Vec<Bench> {
 
 /// Configurations spread over the workspace: IK solutions of random grasp and
 /// approach poses in and around the pick area (what planners query).
-fn sample_configurations(cell: &Cell, n: usize) -> Vec<crate::JointVector> {
+fn sample_configurations(cell: &Cell, n: usize) -> Vec<crate::arm_model::JointVector> {
     let arm = &cell.arms[0];
     let mut out = Vec::with_capacity(n);
     let mut seed = 0;

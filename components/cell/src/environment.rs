@@ -109,11 +109,20 @@ impl Environment {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cell::tests::cell;
+    use std::path::Path;
+
+    /// The committed cell's environment, built from its file alone.
+    fn environment() -> Environment {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/cell.toml");
+        match CellConfig::load(&file) {
+            Ok(config) => Environment::new(&config),
+            Err(e) => panic!("committed cell file does not load: {e}"),
+        }
+    }
 
     #[test]
     fn capsule_above_the_table_is_at_its_height() {
-        let env = &cell().environment;
+        let env = &environment();
         let c = Capsule {
             a: Vector3::new(0.0, 0.0, 0.3),
             b: Vector3::new(0.2, 0.0, 0.5),

@@ -42,6 +42,7 @@ pub mod error;
 pub mod fk;
 pub mod frame;
 pub mod geometry;
+pub mod hermite;
 pub mod ik;
 pub mod mjcf;
 pub mod reach;

@@ -72,11 +72,24 @@ impl Cell {
         self.reach(arm, tcp, &arm.home).is_ok()
     }
 
-    /// The grasp yaws equivalent to `yaw` for this cell's pieces: a box is the
-    /// same after half a turn, a square-footprint box after a quarter turn.
-    pub fn grasp_yaws(&self, yaw: f64) -> Vec<f64> {
+    /// How many yaws over a full turn this cell's piece looks the same at: 4
+    /// for a square footprint (a quarter turn maps it onto itself), else 2 (a
+    /// box after half a turn). The grasp ([`Cell::grasp_yaws`]) and the judge
+    /// of a placed piece (`tma run`, `tma experiment --mujoco`) both use it.
+    pub fn piece_symmetry(&self) -> usize {
         let size = self.piece_size();
-        let n = if (size.x - size.y).abs() < 1e-9 { 4 } else { 2 };
+        if (size.x - size.y).abs() < 1e-9 {
+            4
+        } else {
+            2
+        }
+    }
+
+    /// The grasp yaws equivalent to `yaw` for this cell's pieces
+    /// ([`Cell::piece_symmetry`]): a box is the same after half a turn, a
+    /// square-footprint box after a quarter turn.
+    pub fn grasp_yaws(&self, yaw: f64) -> Vec<f64> {
+        let n = self.piece_symmetry();
         (0..n)
             .map(|k| (yaw + k as f64 * 2.0 * PI / n as f64 + PI).rem_euclid(2.0 * PI) - PI)
             .collect()

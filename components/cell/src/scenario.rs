@@ -208,7 +208,7 @@ impl Scenario {
 impl Cell {
     /// Why `arm` cannot handle `piece` (pick or place pose unreachable), or
     /// `None` when it can.
-    pub fn piece_reason(&self, arm: &crate::Arm, piece: &ScenarioPiece) -> Option<String> {
+    pub fn piece_reason(&self, arm: &crate::cell::Arm, piece: &ScenarioPiece) -> Option<String> {
         let pick = self.reach_piece(arm, &piece.pick, &arm.home);
         let Ok((at_pick, _)) = pick else {
             return pick

@@ -4,7 +4,8 @@
 //!
 //! A trajectory is a list of samples (time, positions, velocities) of one arm's
 //! seven joints. Between samples it is the cubic Hermite spline through the
-//! positions with the given velocities, so positions *and* velocities are
+//! positions with the given velocities ([`crate::hermite`], the one
+//! implementation of the segment), so positions *and* velocities are
 //! continuous, and a planner's samples are reproduced exactly. Before the first
 //! sample it holds the first position, after the last it holds the last (zero
 //! velocity): a finished arm stays where it ended.
@@ -14,6 +15,7 @@
 
 use crate::arm_model::{JointVector, DOF};
 use crate::error::{CellError, Result};
+use crate::hermite::{HermiteBasis, HermiteSegment};
 
 /// One sample of a trajectory.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -154,25 +156,13 @@ impl JointTrajectory {
         let i = self.segment(t);
         let (a, b) = (&self.samples[i], &self.samples[i + 1]);
         let h = b.t - a.t;
-        let s = (t - a.t) / h;
-        let (s2, s3) = (s * s, s * s * s);
-        let (h00, h10, h01, h11) = (
-            2.0 * s3 - 3.0 * s2 + 1.0,
-            s3 - 2.0 * s2 + s,
-            -2.0 * s3 + 3.0 * s2,
-            s3 - s2,
-        );
-        let (d00, d10, d01, d11) = (
-            6.0 * s2 - 6.0 * s,
-            3.0 * s2 - 4.0 * s + 1.0,
-            -6.0 * s2 + 6.0 * s,
-            3.0 * s2 - 2.0 * s,
-        );
+        let basis = HermiteBasis::at((t - a.t) / h);
         let mut q = [0.0; DOF];
         let mut qd = [0.0; DOF];
         for k in 0..DOF {
-            q[k] = h00 * a.q[k] + h10 * h * a.qd[k] + h01 * b.q[k] + h11 * h * b.qd[k];
-            qd[k] = (d00 * a.q[k] + d01 * b.q[k]) / h + d10 * a.qd[k] + d11 * b.qd[k];
+            let segment = HermiteSegment::new(h, a.q[k], a.qd[k], b.q[k], b.qd[k]);
+            q[k] = segment.position(&basis);
+            qd[k] = segment.velocity(&basis);
         }
         (q, qd)
     }
@@ -193,19 +183,8 @@ impl JointTrajectory {
                 let (a, b) = (&w[0], &w[1]);
                 let h = b.t - a.t;
                 std::array::from_fn(|k| {
-                    // qd(s) = c0 + c1 s + c2 s² on s ∈ [0, 1].
-                    let dq = (b.q[k] - a.q[k]) / h;
-                    let c0 = a.qd[k];
-                    let c1 = 6.0 * dq - 4.0 * a.qd[k] - 2.0 * b.qd[k];
-                    let c2 = -6.0 * dq + 3.0 * a.qd[k] + 3.0 * b.qd[k];
-                    let mut m = a.qd[k].abs().max(b.qd[k].abs());
-                    if c2.abs() > 1e-15 {
-                        let s = -c1 / (2.0 * c2);
-                        if (0.0..=1.0).contains(&s) {
-                            m = m.max((c0 + c1 * s + c2 * s * s).abs());
-                        }
-                    }
-                    m
+                    let segment = HermiteSegment::new(h, a.q[k], a.qd[k], b.q[k], b.qd[k]);
+                    segment.max_speed(0.0, 1.0, a.qd[k].abs().max(b.qd[k].abs()))
                 })
             })
             .collect()
@@ -220,6 +199,27 @@ impl JointTrajectory {
                 .map(|s| TrajectorySample { t: s.t + dt, ..*s })
                 .collect(),
         }
+    }
+
+    /// The same motion played backwards: at time `x` it is where this one is
+    /// at `end − x` (times `end − t`, velocities negated, from 0 to the
+    /// duration). A lift is its descend reversed, and a reversed trajectory
+    /// has bit-identical sample times. Should reversing merge two samples
+    /// closer than the times' resolution, the result is a hold where the
+    /// reversed motion starts.
+    pub fn reversed(&self) -> JointTrajectory {
+        let end = self.end_time();
+        let samples: Vec<TrajectorySample> = self
+            .samples
+            .iter()
+            .rev()
+            .map(|s| TrajectorySample {
+                t: end - s.t,
+                q: s.q,
+                qd: s.qd.map(|v| -v),
+            })
+            .collect();
+        JointTrajectory::new(samples).unwrap_or_else(|_| JointTrajectory::hold(self.end(), 0.0))
     }
 
     /// This trajectory followed by `next` (shifted to start where this one ends).
@@ -293,6 +293,24 @@ mod tests {
         assert!(JointTrajectory::new(vec![s, s]).is_err());
         assert!(JointTrajectory::new(vec![]).is_err());
         assert!(JointTrajectory::from_arrays(&[0.0], &[], &[]).is_err());
+    }
+
+    #[test]
+    fn reversed_runs_backwards_with_the_same_duration_and_swapped_ends() {
+        let t = traj().shifted(2.0);
+        let r = t.reversed();
+        assert_eq!((r.start_time(), r.duration()), (0.0, t.duration()));
+        assert_eq!((r.start(), r.end()), (t.end(), t.start()));
+        for i in 0..=30 {
+            let x = i as f64 * 0.1;
+            let (qa, va) = t.sample(t.end_time() - x);
+            let (qb, vb) = r.sample(x);
+            assert!(
+                (qa[0] - qb[0]).abs() < 1e-12 && (va[0] + vb[0]).abs() < 1e-12,
+                "at {x}"
+            );
+        }
+        assert_eq!(r.reversed().samples(), traj().samples());
     }
 
     #[test]

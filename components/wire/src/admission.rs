@@ -6,7 +6,8 @@
 //! (`num_points`, `num_joints` and every array), finite values, times that
 //! start at 0 or later and strictly increase, the duration, then the exact
 //! position, velocity and acceleration bounds of every cubic Hermite segment
-//! between the samples ([`crate::segment_bounds`]) against the URDF limits
+//! between the samples (`tma_cell::hermite`, the segment the curve samples)
+//! against the URDF limits
 //! narrowed by the position margin and with the velocities scaled by the
 //! bridge's own `velocity_scale`, the first point against the measured
 //! position, and last the start time on the bridge clock: 0 or a time past
@@ -17,7 +18,7 @@
 //! each by flag.
 
 use crate::limits::{JointLimits, DOF};
-use crate::segment_bounds::Cubic;
+use tma_cell::hermite::{HermiteBasis, HermiteSegment};
 pub use tma_cell::trajectory::JointTrajectory as Curve;
 use tma_lcmtypes::tma::JointTrajectory;
 
@@ -366,7 +367,8 @@ impl Admission {
         let tolerance = self.config.start_tolerance_rad;
         for (j, (&start, &m)) in pos[0].iter().zip(measured).enumerate() {
             // NaN measured counts as away: nothing is known of the arm.
-            if !((start - m).abs() <= tolerance) {
+            let away = (start - m).abs();
+            if away.is_nan() || away > tolerance {
                 return Err(Refusal::StartsAway {
                     joint: j,
                     start,
@@ -454,19 +456,19 @@ fn check_limits(
     for i in 1..times.len() {
         let (t0, h) = (times[i - 1], times[i] - times[i - 1]);
         for j in 0..DOF {
-            let c = Cubic::new(h, pos[i - 1][j], vel[i - 1][j], pos[i][j], vel[i][j]);
-            for t in c.stationary().into_iter().flatten() {
-                check_p(j, t0 + t, c.p(t))?;
+            let c = HermiteSegment::new(h, pos[i - 1][j], vel[i - 1][j], pos[i][j], vel[i][j]);
+            for s in c.stationary().into_iter().flatten() {
+                check_p(j, t0 + s * h, c.position(&HermiteBasis::at(s)))?;
             }
-            if let Some(t) = c.inflection() {
-                check_v(j, t0 + t, c.v(t))?;
+            if let Some(s) = c.speed_extreme().filter(|s| *s > 0.0 && *s < 1.0) {
+                check_v(j, t0 + s * h, c.velocity_at(s))?;
             }
-            for t in [0.0, h] {
-                let a = c.a(t);
+            for s in [0.0, 1.0] {
+                let a = c.acceleration_at(s);
                 if a.abs() > amax(j) {
                     return Err(Refusal::AccelerationLimit {
                         joint: j,
-                        t: t0 + t,
+                        t: t0 + s * h,
                         value: a,
                         max: l.acceleration[j],
                     });

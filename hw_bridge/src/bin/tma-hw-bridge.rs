@@ -13,7 +13,7 @@ use tma_hw_bridge::bridge::{Bridge, BridgeConfig};
 use tma_hw_bridge::gripper_link::{with_default_port, GripperConfig};
 use tma_hw_bridge::limits::JointLimits;
 use tma_hw_bridge::transport::{self, TransportConfig};
-use tma_wire::{Admission, AdmissionConfig};
+use tma_wire::{Admission, BridgeArgs};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -39,36 +39,14 @@ struct Args {
     /// Hold when no IIWA_STATUS came for this long, s (3 driver cycles)
     #[arg(long, default_value_t = 0.015)]
     stale_after_s: f64,
-    /// Process whose TMA_HEARTBEAT must keep coming once it was seen
-    #[arg(long, default_value = "tma-global-motion-planner")]
-    gmp_name: String,
-    /// Hold when its heartbeat was missing this long, s
-    #[arg(long, default_value_t = 1.0)]
-    gmp_timeout_s: f64,
-    /// Refuse trajectories whose first point is farther from the measured position, rad
-    #[arg(long, default_value_t = AdmissionConfig::default().start_tolerance_rad)]
-    start_tolerance_rad: f64,
-    /// Refuse trajectories whose start_utime is further before the bridge clock (the driver's), s
-    #[arg(long, default_value_t = AdmissionConfig::default().max_age_s)]
-    max_trajectory_age_s: f64,
-    /// Refuse trajectories whose start_utime is further ahead of the bridge clock (the driver's), s
-    #[arg(long, default_value_t = AdmissionConfig::default().max_ahead_s)]
-    max_ahead_s: f64,
-    /// Refuse trajectories longer than this, s
-    #[arg(long, default_value_t = AdmissionConfig::default().max_duration_s)]
-    max_duration_s: f64,
+    #[command(flatten)]
+    bridge: BridgeArgs,
     /// Largest setpoint change per command, as time at the velocity limit, s
     #[arg(long, default_value_t = 0.0075)]
     step_s: f64,
     /// The arm's URDF, for the joint limits [default: the project's models/iiwa14.urdf, compiled in]
     #[arg(long)]
     urdf: Option<std::path::PathBuf>,
-    /// Refuse trajectories within this of a joint's range ends, deg (drake-iiwa-driver clamps 1° inside)
-    #[arg(long, default_value_t = tma_wire::admission::DEFAULT_POSITION_MARGIN_DEG)]
-    position_margin_deg: f64,
-    /// Scale of the URDF velocity limits admitted (≤ 1 for a careful first run)
-    #[arg(long, default_value_t = AdmissionConfig::default().velocity_scale)]
-    velocity_scale: f64,
     /// A gripper: ARM=HOST[:PORT] (port 502 by default); repeat per arm
     #[arg(long = "gripper", value_name = "ARM=HOST[:PORT]")]
     grippers: Vec<String>,
@@ -90,18 +68,7 @@ fn main() -> anyhow::Result<()> {
         Some(p) => JointLimits::load(p).with_context(|| format!("--urdf {}", p.display()))?,
         None => JointLimits::iiwa14(),
     };
-    let admission = Admission::new(
-        limits,
-        AdmissionConfig {
-            position_margin_rad: a.position_margin_deg.to_radians(),
-            velocity_scale: a.velocity_scale,
-            start_tolerance_rad: a.start_tolerance_rad,
-            max_age_s: a.max_trajectory_age_s,
-            max_ahead_s: a.max_ahead_s,
-            max_duration_s: a.max_duration_s,
-        },
-    )
-    .context(
+    let admission = Admission::new(limits, a.bridge.admission()).context(
         "admission flags (--velocity-scale, --position-margin-deg, --start-tolerance-rad, --max-*)",
     )?;
     let arms = a
@@ -134,8 +101,8 @@ fn main() -> anyhow::Result<()> {
         arms,
         startup_delay_s: a.startup_delay_s,
         stale_after_s: a.stale_after_s,
-        gmp_name: a.gmp_name.clone(),
-        gmp_timeout_s: a.gmp_timeout_s,
+        gmp_name: a.bridge.gmp_name.clone(),
+        gmp_timeout_s: a.bridge.gmp_timeout_s().map_err(anyhow::Error::msg)?,
     });
     let mut comp = Component::start(&a.common, "tma-hw-bridge")?;
     tracing::info!(

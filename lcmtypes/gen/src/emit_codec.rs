@@ -5,8 +5,8 @@
 //! one builder serves both; only the leaves and the count checks differ.
 
 use crate::ast::{Dim, Member, Primitive, Struct, TypeRef};
-use crate::emit::{ident, is_rust_array, prim_rust, rust_type, struct_path};
-use crate::Types;
+use crate::resolve::Types;
+use crate::rust_names::{ident, is_rust_array, prim_rust, rust_type, struct_path};
 use std::fmt::Write;
 
 /// What the builder produces values from.

@@ -1,6 +1,6 @@
 //! Splits `.lcm` source into words, punctuation and comments, with line and column.
 
-use crate::Error;
+use crate::error::Error;
 
 /// What a token is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

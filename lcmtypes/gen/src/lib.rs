@@ -12,44 +12,19 @@
 pub mod ast;
 mod emit;
 mod emit_codec;
+mod error;
 mod lex;
 mod parse;
 mod resolve;
+mod rust_names;
 
-pub use emit::{emit_rust, rust_type_name};
+pub use emit::emit_rust;
+pub use error::Error;
 pub use parse::parse;
 pub use resolve::{base_hash, Types};
+pub use rust_names::rust_type_name;
 
 use std::path::Path;
-
-/// A problem in a `.lcm` file: where, and what was expected there.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Error {
-    /// The file, as given.
-    pub file: String,
-    /// 1-based line.
-    pub line: usize,
-    /// What was wrong, usually "expected X, found Y".
-    pub message: String,
-}
-
-impl Error {
-    pub(crate) fn new(file: &str, line: usize, message: impl Into<String>) -> Error {
-        Error {
-            file: file.to_string(),
-            line,
-            message: message.into(),
-        }
-    }
-}
-
-impl std::fmt::Display for Error {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}:{}: {}", self.file, self.line, self.message)
-    }
-}
-
-impl std::error::Error for Error {}
 
 /// Reads and parses every file, resolves them together and returns the checked set.
 pub fn load(paths: &[impl AsRef<Path>]) -> Result<Types, Error> {

@@ -1,8 +1,8 @@
 //! Recursive-descent parser for `.lcm` files, with the semantic checks `lcm-gen` makes.
 
 use crate::ast::{Const, ConstValue, Dim, File, Member, Primitive, Struct, TypeRef};
+use crate::error::Error;
 use crate::lex::{tokenize, Kind, Token};
-use crate::Error;
 
 /// Parses one `.lcm` file; `path` is only used in error messages.
 pub fn parse(path: &str, src: &str) -> Result<File, Error> {

@@ -2,7 +2,7 @@
 //! exactly as `lcm-gen` computes them, and the minimum encoded size.
 
 use crate::ast::{Dim, File, Struct, TypeRef};
-use crate::Error;
+use crate::error::Error;
 
 /// A checked set of structs from all files: every referenced type exists.
 #[derive(Debug, Clone)]

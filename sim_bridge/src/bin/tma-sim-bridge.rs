@@ -16,8 +16,7 @@ use anyhow::Context;
 use clap::Parser;
 use tma_bus::runtime::{now_utime, CommonArgs, Component};
 use tma_sim_bridge::bridge::{self, BridgeOptions, Pace, Pacer, PieceSource, SimBridge, Speed};
-use tma_wire::admission::DEFAULT_POSITION_MARGIN_DEG;
-use tma_wire::AdmissionConfig;
+use tma_wire::BridgeArgs;
 
 /// The MuJoCo two-iiwa cell behind ARM_TRAJECTORY/ARM_STATUS, GRIPPER_*, CELL_STATE (and IIWA_* with --iiwa-driver).
 #[derive(Parser, Debug)]
@@ -46,44 +45,8 @@ struct Args {
     /// rehearsing tma-hw-bridge, which speaks those, against --iiwa-driver)
     #[arg(long, requires = "iiwa_driver")]
     no_bridge_channels: bool,
-    /// Process whose TMA_HEARTBEAT must keep coming once it was seen
-    #[arg(long, default_value = bridge::GMP_NAME)]
-    gmp_name: String,
-    /// Hold (brake every arm) when its heartbeat was missing this long, wall s
-    #[arg(long, default_value_t = bridge::GMP_TIMEOUT_S)]
-    gmp_timeout_s: f64,
-    /// Refuse trajectories whose first point is farther from the measured position, rad
-    #[arg(long, default_value_t = AdmissionConfig::default().start_tolerance_rad)]
-    start_tolerance_rad: f64,
-    /// Refuse trajectories whose start_utime is further before the bridge clock (simulated time), s
-    #[arg(long, default_value_t = AdmissionConfig::default().max_age_s)]
-    max_trajectory_age_s: f64,
-    /// Refuse trajectories whose start_utime is further ahead of the bridge clock (simulated time), s
-    #[arg(long, default_value_t = AdmissionConfig::default().max_ahead_s)]
-    max_ahead_s: f64,
-    /// Refuse trajectories longer than this, s
-    #[arg(long, default_value_t = AdmissionConfig::default().max_duration_s)]
-    max_duration_s: f64,
-    /// Refuse trajectories within this of a joint's URDF range ends, deg (drake-iiwa-driver clamps 1° inside)
-    #[arg(long, default_value_t = DEFAULT_POSITION_MARGIN_DEG)]
-    position_margin_deg: f64,
-    /// Scale of the URDF velocity limits admitted (≤ 1 for a careful bridge)
-    #[arg(long, default_value_t = AdmissionConfig::default().velocity_scale)]
-    velocity_scale: f64,
-}
-
-impl Args {
-    /// The admission settings of the flags.
-    fn admission(&self) -> AdmissionConfig {
-        AdmissionConfig {
-            position_margin_rad: self.position_margin_deg.to_radians(),
-            velocity_scale: self.velocity_scale,
-            start_tolerance_rad: self.start_tolerance_rad,
-            max_age_s: self.max_trajectory_age_s,
-            max_ahead_s: self.max_ahead_s,
-            max_duration_s: self.max_duration_s,
-        }
-    }
+    #[command(flatten)]
+    bridge: BridgeArgs,
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
@@ -96,21 +59,17 @@ fn run(args: Args) -> anyhow::Result<()> {
         .with_context(|| format!("loading the cell from {}", args.models.display()))?;
     let scenario = bridge::setup::scenario(&cell, &source)?;
     let (cell, sim, pieces) = bridge::build(&args.models, &scenario)?;
-    let admission = bridge::admission(&cell, args.admission()).context(
+    let admission = bridge::admission(&cell, args.bridge.admission()).context(
         "admission flags (--velocity-scale, --position-margin-deg, --start-tolerance-rad, --max-*)",
     )?;
     bridge::setup::check_admission(&sim, &admission).context("--position-margin-deg")?;
-    anyhow::ensure!(
-        args.gmp_timeout_s.is_finite() && args.gmp_timeout_s > 0.0,
-        "--gmp-timeout-s {}: expected a positive number of seconds",
-        args.gmp_timeout_s
-    );
+    let gmp_timeout_s = args.bridge.gmp_timeout_s().map_err(anyhow::Error::msg)?;
     let options = BridgeOptions {
         bridge_channels: !args.no_bridge_channels,
         iiwa_driver: args.iiwa_driver,
         admission,
-        gmp_name: args.gmp_name.clone(),
-        gmp_timeout_s: args.gmp_timeout_s,
+        gmp_name: args.bridge.gmp_name.clone(),
+        gmp_timeout_s,
         ..BridgeOptions::default()
     };
     let mut bridge = SimBridge::new(sim, pieces, options);

@@ -52,10 +52,7 @@ use super::safety::{HoldCause, HoldChange, Holds};
 use super::translate::{self, ArmReport, BusPiece};
 use crate::physics::{ArmTrajectory, CellContact, CellSim, PhysicsError};
 
-/// The process whose heartbeat the bridge watches by default (as `tma-hw-bridge`).
-pub const GMP_NAME: &str = "tma-global-motion-planner";
-/// Its heartbeat's silence, wall s, after which the bridge holds (as `tma-hw-bridge`).
-pub const GMP_TIMEOUT_S: f64 = 1.0;
+pub use tma_wire::bridge_args::{GMP_NAME, GMP_TIMEOUT_S};
 
 /// What the bridge speaks and how strictly it checks.
 #[derive(Debug, Clone, PartialEq)]

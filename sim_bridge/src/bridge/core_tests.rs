@@ -10,7 +10,9 @@ use tma_lcmtypes::{channels, Message};
 use tma_wire::{Admission, AdmissionConfig, JointLimits};
 
 use super::next_due;
-use crate::bridge::{admission, build, setup, BridgeOptions, HoldCause, PieceSource, SimBridge};
+use super::{BridgeOptions, SimBridge};
+use crate::bridge::safety::HoldCause;
+use crate::bridge::setup::{self, admission, build, PieceSource};
 
 /// Wall clock of the tests, µs (any value far from 0 would do).
 const T0: i64 = 1_700_000_000_000_000;

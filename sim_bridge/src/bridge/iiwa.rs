@@ -4,17 +4,18 @@
 //! (the first arm's joints 0–6, the second's 7–13) every 5 ms of the bridge
 //! clock, stamped with the bridge clock in µs; `IIWA_COMMAND` carries 7·N
 //! joint positions, applied as position setpoints (the latest command wins,
-//! nothing is queued). The real driver aborts when a command arrives within
-//! 0.25 s of its first status; this one refuses such a command and logs it
-//! (it does not exit). A command with the wrong joint count, a non-finite
-//! value or a value outside the joint limits is refused whole and logged.
+//! nothing is queued). The rules are drake-iiwa-driver's, shared with the
+//! hardware emulator (`tma_wire::drake_driver`): the real driver aborts when
+//! a command arrives within [`START_COMMAND_GUARD_S`] of its first status;
+//! this one refuses such a command and logs it (it does not exit). A
+//! command with the wrong joint count, a non-finite value or a value
+//! outside the joint limits is refused whole and logged.
 
 use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
+pub use tma_wire::drake_driver::START_COMMAND_GUARD_S;
+use tma_wire::drake_driver::{check_command, CommandChecks, DriverAbort};
 
-use crate::physics::CellSim;
-
-/// The start-up guard of drake-iiwa-driver (`--start_command_guard`), s.
-pub const START_COMMAND_GUARD_S: f64 = 0.25;
+use crate::physics::{CellLayout, CellSim};
 
 /// The emulated driver's state.
 #[derive(Debug, Default)]
@@ -23,6 +24,8 @@ pub struct IiwaEmu {
     last_command: Option<f64>,
     status: LcmtIiwaStatus,
     scratch: Vec<f64>,
+    /// Every arm's joint ranges in command order, rad (filled at the first command).
+    limits: Vec<(f64, f64)>,
     /// Commands refused for arriving within the start-up guard.
     pub refused_early: u64,
     /// Commands refused for their content.
@@ -79,48 +82,34 @@ impl IiwaEmu {
     }
 
     /// Applies a command to the arms; `Err` says why it was refused (the arms keep their setpoints).
+    /// The rules are drake-iiwa-driver's ([`check_command`]) plus the joint limits.
     pub fn command(&mut self, sim: &mut CellSim, msg: &LcmtIiwaCommand) -> Result<(), String> {
         let now = sim.time();
-        match self.first_status {
-            Some(t) if now >= t + START_COMMAND_GUARD_S => {}
-            first => {
-                self.refused_early += 1;
-                return Err(match first {
-                    Some(t) => format!(
-                        "IIWA_COMMAND {:.3} s after the first IIWA_STATUS, within the driver's {START_COMMAND_GUARD_S} s start guard (the real driver aborts)",
-                        now - t
-                    ),
-                    None => "IIWA_COMMAND before the first IIWA_STATUS (the real driver aborts)".into(),
-                });
-            }
-        }
-        let dof: usize = sim.layout().arms.iter().map(|a| a.joints.len()).sum();
-        if msg.num_joints as i64 != dof as i64 || msg.joint_position.len() != dof {
-            self.refused_bad += 1;
-            return Err(format!(
-                "IIWA_COMMAND with {} joint positions, the driver has {dof}",
-                msg.joint_position.len()
-            ));
-        }
-        // Check every arm before applying any, so a bad command moves nothing.
-        let mut at = 0;
-        for k in 0..sim.layout().arms.len() {
-            let l = &sim.layout().arms[k];
-            for (j, (&v, &(lo, hi))) in msg.joint_position[at..at + l.joints.len()]
+        let layout = sim.layout();
+        let dof: usize = layout.arms.iter().map(|a| a.joints.len()).sum();
+        if self.limits.len() != dof {
+            self.limits = layout
+                .arms
                 .iter()
-                .zip(&l.limits)
-                .enumerate()
-            {
-                if !(v >= lo && v <= hi) {
-                    self.refused_bad += 1;
-                    return Err(format!(
-                        "IIWA_COMMAND joint {} = {v} rad outside [{lo:.4}, {hi:.4}] ({} arm joint {j})",
-                        at + j,
-                        l.name
-                    ));
-                }
+                .flat_map(|a| a.limits.iter().copied())
+                .collect();
+        }
+        let checks = CommandChecks {
+            limits: Some(&self.limits),
+            max_step: None,
+        };
+        let age = self.first_status.map(|t| now - t);
+        if let Err(abort) = check_command(msg, dof, age, &checks) {
+            let early = matches!(
+                abort,
+                DriverAbort::TooEarly { .. } | DriverAbort::BeforeFirstStatus
+            );
+            if early {
+                self.refused_early += 1;
+            } else {
+                self.refused_bad += 1;
             }
-            at += l.joints.len();
+            return Err(refusal(&abort, layout));
         }
         let mut at = 0;
         for k in 0..sim.layout().arms.len() {
@@ -134,5 +123,49 @@ impl IiwaEmu {
         }
         self.last_command = Some(now);
         Ok(())
+    }
+}
+
+/// The log text of a refused command, naming the arm of a joint.
+fn refusal(abort: &DriverAbort, layout: &CellLayout) -> String {
+    // The arm and its own joint index of joint `joint` of the command.
+    let arm_joint = |joint: usize| {
+        let mut at = 0;
+        for arm in &layout.arms {
+            if joint < at + arm.joints.len() {
+                return (arm.name.as_str(), joint - at);
+            }
+            at += arm.joints.len();
+        }
+        ("no", joint)
+    };
+    match *abort {
+        DriverAbort::BeforeFirstStatus => {
+            "IIWA_COMMAND before the first IIWA_STATUS (the real driver aborts)".into()
+        }
+        DriverAbort::TooEarly { after_s, guard_s } => format!(
+            "IIWA_COMMAND {after_s:.3} s after the first IIWA_STATUS, within the driver's {guard_s} s start guard (the real driver aborts)"
+        ),
+        DriverAbort::JointCount {
+            expected,
+            positions,
+            ..
+        } => format!("IIWA_COMMAND with {positions} joint positions, the driver has {expected}"),
+        DriverAbort::NotFinite { joint } => {
+            let (name, j) = arm_joint(joint);
+            format!("IIWA_COMMAND joint {joint} is not finite ({name} arm joint {j})")
+        }
+        DriverAbort::OutOfLimits {
+            joint,
+            value,
+            lower,
+            upper,
+        } => {
+            let (name, j) = arm_joint(joint);
+            format!(
+                "IIWA_COMMAND joint {joint} = {value} rad outside [{lower:.4}, {upper:.4}] ({name} arm joint {j})"
+            )
+        }
+        DriverAbort::Jump { .. } => format!("IIWA_COMMAND refused: {abort}"),
     }
 }

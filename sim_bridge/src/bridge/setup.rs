@@ -107,7 +107,7 @@ pub fn build(
             .ok_or_else(|| SetupError::NoPiece { id: p.id.clone() })?;
         sim.set_piece_planar(index, p.pick.x, p.pick.y, z, p.pick.yaw)
             .map_err(physics)?;
-        pieces[index].id = i as i32 + 1;
+        pieces[index].id = tma_wire::bus_piece_id(i);
     }
     Ok((cell, sim, pieces))
 }

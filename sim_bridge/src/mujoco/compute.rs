@@ -3,10 +3,24 @@
 //! Each call checks that `data` belongs to `model` and is not poisoned, runs
 //! inside the error guard, and poisons `data` if MuJoCo raised an error.
 
+use super::data::Data;
+use super::error::MjError;
 use super::handlers::guarded;
-use super::{sys, Data, MjError, Model};
+use super::model::Model;
+use super::sys;
 
 impl Model {
+    /// Checks that `data` was made for this model and is not poisoned.
+    pub(crate) fn check(&self, data: &Data) -> Result<(), MjError> {
+        if data.layout() != self.layout() {
+            Err(MjError::ModelMismatch)
+        } else if data.is_poisoned() {
+            Err(MjError::Poisoned)
+        } else {
+            Ok(())
+        }
+    }
+
     fn run(
         &self,
         data: &mut Data,

@@ -9,9 +9,12 @@
 
 use std::ptr::NonNull;
 
+use super::contact::Contact;
+use super::error::MjError;
 use super::handlers::guarded;
-use super::model::{slice, slice_mut};
-use super::{sys, Contact, MjError, Model};
+use super::model::Model;
+use super::raw::{count, slice, slice_mut};
+use super::sys;
 
 /// The simulation state (`mjData`); frees it on drop.
 pub struct Data {
@@ -36,10 +39,6 @@ impl Drop for Data {
         // SAFETY: `ptr` came from mj_makeData and is freed once, here.
         unsafe { sys::mj_deleteData(self.ptr.as_ptr()) };
     }
-}
-
-fn count(n: std::os::raw::c_int) -> usize {
-    usize::try_from(n).unwrap_or(0)
 }
 
 impl Data {

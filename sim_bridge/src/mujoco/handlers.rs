@@ -24,8 +24,8 @@ use std::os::raw::c_char;
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 use std::sync::{OnceLock, RwLock};
 
+use super::error::MjError;
 use super::sys;
-use super::MjError;
 
 /// The MuJoCo version this crate is written against (`mj_version()`).
 pub const MJ_VERSION: i32 = 222;

@@ -16,6 +16,7 @@ mod error;
 pub mod handlers;
 mod model;
 mod objtype;
+mod raw;
 pub mod sys;
 mod weld;
 

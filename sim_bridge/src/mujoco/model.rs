@@ -5,7 +5,7 @@
 //! `mjModel`, so switching an equality constraint on or off — a grasp weld —
 //! needs `&mut Model`: whoever grasps owns the model (the physics cell does)
 //! and nothing shares it meanwhile. These mutators never change a size, so
-//! every [`Data`] made for the model stays valid.
+//! every [`Data`](super::Data) made for the model stays valid.
 
 use std::ffi::{CStr, CString};
 use std::os::raw::c_char;
@@ -13,8 +13,11 @@ use std::path::Path;
 use std::ptr::NonNull;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use super::error::MjError;
 use super::handlers::{guarded, guarded_exclusive, init};
-use super::{sys, Data, MjError, ObjType};
+use super::objtype::ObjType;
+use super::raw::{count, slice, slice_mut};
+use super::sys;
 
 /// Number of `eq_data` values per equality constraint in MuJoCo 2.2 (`mjNEQDATA`).
 pub const EQ_DATA_LEN: usize = sys::mjNEQDATA as usize;
@@ -24,7 +27,7 @@ static NEXT_LAYOUT: AtomicU64 = AtomicU64::new(1);
 /// A compiled MuJoCo model (`mjModel`); frees it on drop.
 pub struct Model {
     ptr: NonNull<sys::mjModel>,
-    /// Identifies the sizes: copies share it; a [`Data`] remembers the one it was made for.
+    /// Identifies the sizes: copies share it; a [`Data`](super::Data) remembers the one it was made for.
     layout: u64,
 }
 
@@ -52,36 +55,6 @@ impl std::fmt::Debug for Model {
             .field("timestep", &self.timestep())
             .finish()
     }
-}
-
-/// A slice over a model or data array; empty when the count is zero.
-///
-/// # Safety
-/// `p` must point to at least `n` valid, initialised `T` that live as long as `'a`.
-pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> &'a [T] {
-    if n == 0 || p.is_null() {
-        &[]
-    } else {
-        // SAFETY: the caller guarantees `n` valid elements behind `p`.
-        unsafe { std::slice::from_raw_parts(p, n) }
-    }
-}
-
-/// Mutable counterpart of [`slice`].
-///
-/// # Safety
-/// As [`slice`], and no other reference to the elements may exist for `'a`.
-pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> &'a mut [T] {
-    if n == 0 || p.is_null() {
-        &mut []
-    } else {
-        // SAFETY: the caller guarantees `n` valid, unaliased elements behind `p`.
-        unsafe { std::slice::from_raw_parts_mut(p, n) }
-    }
-}
-
-fn count(n: std::os::raw::c_int) -> usize {
-    usize::try_from(n).unwrap_or(0)
 }
 
 /// `model.<field>` as a slice of `rows * width`.
@@ -441,17 +414,6 @@ impl Model {
             id: eq,
             count: self.neq(),
         })
-    }
-
-    /// Checks that `data` was made for this model and is not poisoned.
-    pub(crate) fn check(&self, data: &Data) -> Result<(), MjError> {
-        if data.layout() != self.layout {
-            Err(MjError::ModelMismatch)
-        } else if data.is_poisoned() {
-            Err(MjError::Poisoned)
-        } else {
-            Ok(())
-        }
     }
 }
 

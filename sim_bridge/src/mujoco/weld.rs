@@ -11,7 +11,10 @@
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
-use super::{sys, Data, MjError, Model};
+use super::data::Data;
+use super::error::MjError;
+use super::model::{Model, EQ_DATA_LEN};
+use super::sys;
 
 fn unit_quat(q: [f64; 4]) -> UnitQuaternion<f64> {
     UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]))
@@ -45,7 +48,7 @@ impl Model {
     /// where `data` has them (positions from the last kinematics pass).
     pub fn weld_relpose_now(&self, data: &Data, eq: usize) -> Result<[f64; 7], MjError> {
         let (b1, b2) = self.weld_bodies(eq)?;
-        let row = &self.eq_data()[eq * super::EQ_DATA_LEN..(eq + 1) * super::EQ_DATA_LEN];
+        let row = &self.eq_data()[eq * EQ_DATA_LEN..(eq + 1) * EQ_DATA_LEN];
         let anchor = Vector3::new(row[0], row[1], row[2]);
         let p1 = Vector3::from(data.xpos(b1)?);
         let p2 = Vector3::from(data.xpos(b2)?);

@@ -7,7 +7,8 @@
 //! further on. The profile is exact (not integrated step by step), so the
 //! setpoint is continuous in position and velocity, whatever the step.
 
-use super::{PhysicsError, Setpoint};
+use super::error::PhysicsError;
+use super::trajectory::Setpoint;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Joint {

@@ -28,11 +28,12 @@ use std::path::Path;
 
 use super::braking::Braking;
 use super::contacts::{collect, CellContact};
+use super::error::PhysicsError;
 use super::layout::{ArmSpec, CellLayout};
 use super::resting::RestingPieces;
 use super::servo::{joint_ctrl, position_feedforward, Drive, ServoGains};
 use super::status::{GripperCommand, TrajectoryProgress};
-use super::{ArmTrajectory, PhysicsError, Setpoint};
+use super::trajectory::{ArmTrajectory, Setpoint};
 use crate::mujoco::{Data, Model};
 
 mod io;

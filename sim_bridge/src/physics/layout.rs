@@ -18,8 +18,8 @@
 
 use crate::mujoco::{Model, ObjType};
 
+use super::error::PhysicsError;
 use super::servo::Drive;
-use super::PhysicsError;
 
 /// How to find one arm in the model.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -62,7 +62,12 @@ impl Drive {
 }
 
 /// Feed-forward generalised force for a position-servoed joint (see the module doc).
-pub fn position_feedforward(kv: f64, target: super::Setpoint, inertia: f64, bias: f64) -> f64 {
+pub fn position_feedforward(
+    kv: f64,
+    target: super::trajectory::Setpoint,
+    inertia: f64,
+    bias: f64,
+) -> f64 {
     bias + kv * target.qd + inertia * target.qdd
 }
 
@@ -99,7 +104,7 @@ pub fn joint_ctrl(
     kd: f64,
     q: f64,
     qd: f64,
-    target: super::Setpoint,
+    target: super::trajectory::Setpoint,
     inertia: f64,
     bias: f64,
     gain: f64,
@@ -116,7 +121,7 @@ pub fn joint_ctrl(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::Setpoint;
+    use crate::physics::trajectory::Setpoint;
 
     #[test]
     fn at_the_setpoint_only_the_bias_is_sent_and_the_range_clamps() {

@@ -1,14 +1,18 @@
 //! [`ArmTrajectory`]: a time-parameterised joint trajectory of one arm, sampled at the physics rate.
 //!
-//! The same semantics as `tma_cell::trajectory::JointTrajectory` (which is fixed at the
-//! iiwa's 7 joints, and converts with `ArmTrajectory::from(&t)`): samples of time, positions and velocities; between
-//! samples the cubic Hermite spline through them, so position and velocity
-//! are continuous and the planner's samples are reproduced exactly; before
-//! the first sample it holds the first position, after the last the last
-//! position at rest. This type takes any joint count so the physics is tested
-//! on small arms too.
+//! The same curve as `tma_cell::trajectory::JointTrajectory` (which is fixed
+//! at the iiwa's 7 joints, and converts with `ArmTrajectory::from(&t)`):
+//! samples of time, positions and velocities; between samples the cubic
+//! Hermite segment of `tma_cell::hermite` (the one implementation both
+//! sample), so position and velocity are continuous and the planner's
+//! samples are reproduced exactly; before the first sample it holds the
+//! first position, after the last the last position at rest. This type
+//! keeps its own flat storage because it takes any joint count (the physics
+//! is tested on small arms too) and samples into a caller's buffer without
+//! allocating.
 
-use super::PhysicsError;
+use super::error::PhysicsError;
+use tma_cell::hermite::{HermiteBasis, HermiteSegment};
 
 /// A joint trajectory (see the module doc). Times are seconds from the trajectory's own origin.
 #[derive(Debug, Clone, PartialEq)]
@@ -169,35 +173,19 @@ impl ArmTrajectory {
         let k = self.times.partition_point(|&x| x <= t).clamp(1, last);
         let (t0, t1) = (self.times[k - 1], self.times[k]);
         let h = t1 - t0;
-        let s = (t - t0) / h;
-        let (s2, s3) = (s * s, s * s * s);
-        // Cubic Hermite basis, its first and second derivatives in s.
-        let b = [
-            2.0 * s3 - 3.0 * s2 + 1.0,
-            s3 - 2.0 * s2 + s,
-            -2.0 * s3 + 3.0 * s2,
-            s3 - s2,
-        ];
-        let db = [
-            6.0 * s2 - 6.0 * s,
-            3.0 * s2 - 4.0 * s + 1.0,
-            -6.0 * s2 + 6.0 * s,
-            3.0 * s2 - 2.0 * s,
-        ];
-        let ddb = [
-            12.0 * s - 6.0,
-            6.0 * s - 4.0,
-            -12.0 * s + 6.0,
-            6.0 * s - 2.0,
-        ];
+        let basis = HermiteBasis::at((t - t0) / h);
         for (j, o) in out.iter_mut().enumerate().take(self.dof) {
-            let p0 = self.positions[(k - 1) * self.dof + j];
-            let p1 = self.positions[k * self.dof + j];
-            let m0 = self.velocities[(k - 1) * self.dof + j] * h;
-            let m1 = self.velocities[k * self.dof + j] * h;
-            o.q = b[0] * p0 + b[1] * m0 + b[2] * p1 + b[3] * m1;
-            o.qd = (db[0] * p0 + db[1] * m0 + db[2] * p1 + db[3] * m1) / h;
-            o.qdd = (ddb[0] * p0 + ddb[1] * m0 + ddb[2] * p1 + ddb[3] * m1) / (h * h);
+            let (a, b) = ((k - 1) * self.dof + j, k * self.dof + j);
+            let segment = HermiteSegment::new(
+                h,
+                self.positions[a],
+                self.velocities[a],
+                self.positions[b],
+                self.velocities[b],
+            );
+            o.q = segment.position(&basis);
+            o.qd = segment.velocity(&basis);
+            o.qdd = segment.acceleration(&basis);
         }
     }
 }
@@ -319,11 +307,9 @@ mod tests {
         for t in [-1.0, 0.0, 0.3, 0.8, 1.1, 1.99, 2.0, 3.0] {
             ours.sample_into(t, &mut out);
             let (q, v) = cell.sample(t);
+            // One Hermite segment (`tma_cell::hermite`) samples both: bit for bit.
             for j in 0..7 {
-                assert!(
-                    (out[j].q - q[j]).abs() < 1e-12 && (out[j].qd - v[j]).abs() < 1e-9,
-                    "t {t} joint {j}"
-                );
+                assert!(out[j].q == q[j] && out[j].qd == v[j], "t {t} joint {j}");
             }
         }
     }

@@ -10,7 +10,7 @@
 use std::ffi::c_void;
 use std::marker::PhantomData;
 
-use super::RenderError;
+use super::error::RenderError;
 
 type EGLDisplay = *mut c_void;
 type EGLConfig = *mut c_void;

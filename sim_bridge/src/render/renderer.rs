@@ -4,7 +4,8 @@ use std::alloc::{alloc_zeroed, dealloc, Layout};
 use std::ptr::NonNull;
 
 use super::egl::EglContext;
-use super::{Image, RenderError};
+use super::error::RenderError;
+use super::image::Image;
 use crate::mujoco::handlers::guarded;
 use crate::mujoco::{sys, Data, Model};
 

@@ -4,7 +4,9 @@ use std::path::{Path, PathBuf};
 
 use tma_cell::scenario::Scenario;
 
-use super::{contact_sheet, Camera, RenderError, Renderer};
+use super::error::RenderError;
+use super::image::contact_sheet;
+use super::renderer::{Camera, Renderer};
 use crate::bridge::setup::{build, SetupError};
 use crate::physics::{ArmTrajectory, GripperCommand, PhysicsError};
 

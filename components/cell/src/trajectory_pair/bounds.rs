@@ -10,6 +10,7 @@
 //! `|ṗ| ≤ V` and `|p̈| ≤ Σ|q̈_j| R_j + 3 Ω V`.
 
 use crate::arm_model::{JointVector, DOF};
+use crate::hermite::HermiteSegment;
 use crate::trajectory::JointTrajectory;
 
 /// Largest `|q̇_j|` and `|q̈_j|` of each joint over `[t0, t1]` (exact for the
@@ -32,21 +33,14 @@ pub fn joint_bounds(traj: &JointTrajectory, t0: f64, t1: f64) -> (JointVector, J
         let s0 = ((t0 - a.t) / h).clamp(0.0, 1.0);
         let s1 = ((t1 - a.t) / h).clamp(0.0, 1.0);
         for k in 0..DOF {
-            // q̇(s) = c0 + c1 s + c2 s², q̈(s) = (c1 + 2 c2 s) / h on s ∈ [0, 1].
-            let dq = (b.q[k] - a.q[k]) / h;
-            let c0 = a.qd[k];
-            let c1 = 6.0 * dq - 4.0 * a.qd[k] - 2.0 * b.qd[k];
-            let c2 = -6.0 * dq + 3.0 * a.qd[k] + 3.0 * b.qd[k];
-            let v = |s: f64| (c0 + c1 * s + c2 * s * s).abs();
-            let mut m = v(s0).max(v(s1));
-            if c2.abs() > 1e-15 {
-                let sv = -c1 / (2.0 * c2);
-                if (s0..=s1).contains(&sv) {
-                    m = m.max(v(sv));
-                }
-            }
-            qd[k] = qd[k].max(m);
-            let acc = ((c1 + 2.0 * c2 * s0).abs()).max((c1 + 2.0 * c2 * s1).abs()) / h;
+            // Speed: the window's ends or the vertex; acceleration: linear in s.
+            let seg = HermiteSegment::new(h, a.q[k], a.qd[k], b.q[k], b.qd[k]);
+            let ends = seg.velocity_at(s0).abs().max(seg.velocity_at(s1).abs());
+            qd[k] = qd[k].max(seg.max_speed(s0, s1, ends));
+            let acc = seg
+                .acceleration_at(s0)
+                .abs()
+                .max(seg.acceleration_at(s1).abs());
             qdd[k] = qdd[k].max(acc);
         }
     }

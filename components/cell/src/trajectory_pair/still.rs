@@ -23,13 +23,13 @@
 
 use super::bounds::{point_bounds, PointBounds};
 use super::{carrying, ArmMotion, PairCheckOptions, PairEvent};
+use crate::arm_model::JointVector;
 use crate::arm_model::{FrameId, DOF};
 use crate::arm_shapes::{ArmShapes, CarriedPiece, MAX_CAPSULES};
 use crate::cell::{Arm, Cell};
 use crate::collision::arm_arm_distance;
 use crate::distance_capsule_capsule::segment_segment_closest;
 use crate::fk::ArmFrames;
-use crate::JointVector;
 use nalgebra::Vector3;
 
 /// Longest step, s (keeps the speed window local).

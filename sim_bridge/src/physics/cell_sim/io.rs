@@ -2,8 +2,10 @@
 //! an arm's status, velocities, setpoints, torques, fingers, fixed position
 //! setpoints (a driver's command), braking stops and holding where it is.
 
+use super::super::braking::Braking;
+use super::super::error::PhysicsError;
 use super::super::status::{ArmStatus, GripperCommand};
-use super::super::{Braking, PhysicsError, Setpoint};
+use super::super::trajectory::Setpoint;
 use super::CellSim;
 
 /// Joints of the largest arm whose setpoint is read without allocating.
