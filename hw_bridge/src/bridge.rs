@@ -345,6 +345,10 @@ impl Bridge {
                 .push_str(&format!("holding: {}", self.gmp.reason(now_utime))),
             None => {}
         }
+        match cause {
+            Some(_) => tracing::warn!(reason = %self.reason, "holding"),
+            None => tracing::warn!(after = ?previous, "hold released"),
+        }
         if previous == Some(HoldCause::StaleStatus) && cause != Some(HoldCause::StaleStatus) {
             // A driver that was silent may be a restarted one, which aborts on
             // a command within its start guard of its first status: start up again.

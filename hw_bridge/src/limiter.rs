@@ -74,7 +74,9 @@ mod tests {
             l.limit(&last, &target, &mut out);
             for j in 0..DOF {
                 prop_assert!(out[j].is_finite());
-                prop_assert!((out[j] - last[j]).abs() <= l.max_step[j] * (1.0 + 1e-12), "joint {}: {} -> {}", j, last[j], out[j]);
+                // last ± step is rounded to last's precision: a few ulps of last on top.
+                let slack = 4.0 * f64::EPSILON * last[j].abs();
+                prop_assert!((out[j] - last[j]).abs() <= l.max_step[j] * (1.0 + 1e-12) + slack, "joint {}: {} -> {}", j, last[j], out[j]);
             }
         }
 
@@ -90,7 +92,8 @@ mod tests {
                 let mut out = [0.0; DOF];
                 l.limit(&last, t, &mut out);
                 for j in 0..DOF {
-                    prop_assert!((out[j] - last[j]).abs() <= l.max_step[j] * (1.0 + 1e-12));
+                    let slack = 4.0 * f64::EPSILON * last[j].abs();
+                    prop_assert!((out[j] - last[j]).abs() <= l.max_step[j] * (1.0 + 1e-12) + slack);
                     prop_assert!(out[j] >= lim.lower[j] && out[j] <= lim.upper[j]);
                 }
                 last = out;

@@ -106,7 +106,16 @@ pub fn emulated_cell(p: &mut Processes, bus: &crate::Recorder, bridge_args: &[&s
         ],
     );
     let (gl, gr) = (format!("left={gl}"), format!("right={gr}"));
-    let mut a = vec!["--gripper", gl.as_str(), "--gripper", gr.as_str()];
+    // Stale after 250 ms, as in launch/cell-rehearsal.toml: the emulator runs
+    // on a shared host, not on a real-time PC.
+    let mut a = vec![
+        "--gripper",
+        gl.as_str(),
+        "--gripper",
+        gr.as_str(),
+        "--stale-after-s",
+        "0.25",
+    ];
     a.extend_from_slice(bridge_args);
     p.spawn("bridge", "tma-hw-bridge", &a);
     assert!(
