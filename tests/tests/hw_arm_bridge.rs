@@ -103,7 +103,8 @@ fn a_trajectory_executes_through_the_bridge_and_setpoints_never_jump() {
         .expect("synchronised");
     let first_cmd = rec.decoded::<LcmtIiwaCommand>("IIWA_COMMAND")[0].clone();
     assert!(
-        first_cmd.utime - first_status.utime >= 250_000,
+        first_cmd.utime - first_status.utime
+            >= (tma_wire::drake_driver::START_COMMAND_GUARD_S * 1e6) as i64,
         "first command {} µs after the first status",
         first_cmd.utime - first_status.utime
     );

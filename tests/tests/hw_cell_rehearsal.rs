@@ -85,7 +85,7 @@ fn rehearse(strategy: &str) {
     assert!(commands.len() > 1000, "{} commands", commands.len());
     let after = commands[0].utime - first.utime;
     assert!(
-        after >= 250_000,
+        after >= (tma_wire::drake_driver::START_COMMAND_GUARD_S * 1e6) as i64,
         "first command {after} µs after the first status"
     );
     let speed = tma_wire::Admission::iiwa14().limits().velocity;

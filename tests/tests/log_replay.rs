@@ -43,7 +43,7 @@ fn estimate_request(cell: &Cell, arm: &str, request_id: i64) -> tma::EstimateReq
             nodes.push(tma::Node {
                 id: (2 * i + k) as i32,
                 kind,
-                piece_id: i as i32 + 1,
+                piece_id: tma_wire::bus_piece_id(i),
                 pose: pose_from_frame(&cell.grasp_pose(pose.x, pose.y, pose.yaw)),
             });
         }
