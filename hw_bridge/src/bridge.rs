@@ -207,12 +207,17 @@ impl Bridge {
         Some(driver + (now_utime - wall).max(0))
     }
 
+    /// Whether a synchronised `IIWA_STATUS` has arrived (the bridge clock exists).
+    pub fn synchronised(&self) -> bool {
+        self.last_driver_utime.is_some()
+    }
+
     /// Why the bridge takes no trajectory now (no status yet, start-up, a
     /// hold); `None` when it is ready.
     pub fn not_ready(&self) -> Option<&str> {
         if self.cause.is_some() {
             Some(&self.reason)
-        } else if self.last_driver_utime.is_none() || !self.arms.iter().all(|a| a.initialized()) {
+        } else if !self.synchronised() || !self.arms.iter().all(|a| a.initialized()) {
             Some(NO_STATUS)
         } else if !self.commanding {
             Some(&self.startup)

@@ -214,7 +214,7 @@ fn heartbeat_state(bridge: &Bridge, status_channel: &str) -> String {
         Some(why) if bridge.hold_cause().is_some() => {
             readiness::holding(why.strip_prefix("holding: ").unwrap_or(why))
         }
-        Some(_) if bridge.bridge_now_us(0).is_none() => {
+        Some(_) if !bridge.synchronised() => {
             readiness::waiting(&format!("no IIWA_STATUS on {status_channel}"))
         }
         Some(why) => readiness::waiting(why),

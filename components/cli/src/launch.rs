@@ -146,6 +146,19 @@ impl LaunchFile {
     }
 }
 
+/// The names of `specs` that must be seen alive, and of those that must also
+/// say `ready` in their heartbeat (`ready = true`): what `tma run` waits for
+/// and `tma launch` reports.
+pub fn expected_names(specs: &[ProcessSpec]) -> (Vec<String>, Vec<String>) {
+    let all = specs.iter().map(|p| p.name.clone()).collect();
+    let ready = specs
+        .iter()
+        .filter(|p| p.ready)
+        .map(|p| p.name.clone())
+        .collect();
+    (all, ready)
+}
+
 fn check_bridge(b: &str) -> Result<(), String> {
     match b {
         "sim" | "hw" => Ok(()),

@@ -3,7 +3,7 @@
 //! `ready` in its `TMA_HEARTBEAT`), and when it stops and starts being so.
 
 use crate::cell_ready::{blockers, Beats, CellReadiness};
-use crate::launch::{Launch, LaunchFile};
+use crate::launch::{expected_names, Launch, LaunchFile};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -42,12 +42,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         signal_hook::flag::register(sig, stop.clone())?;
     }
     let specs = file.selected(&bridge);
-    let expect: Vec<String> = specs.iter().map(|p| p.name.clone()).collect();
-    let ready: Vec<String> = specs
-        .iter()
-        .filter(|p| p.ready)
-        .map(|p| p.name.clone())
-        .collect();
+    let (expect, ready) = expected_names(&specs);
     let mut lcm = tma_bus::Lcm::new(&url)?;
     let heartbeats = lcm.inbox::<tma::Heartbeat>(channels::HEARTBEAT)?.1;
     let mut launch = Launch::start(specs, &url)?;

@@ -18,7 +18,7 @@ pub mod task;
 pub mod watch;
 
 use crate::cell_judge::targets;
-use crate::launch::LaunchFile;
+use crate::launch::{expected_names, LaunchFile};
 use crate::run::cell::{prepare, run as run_task, RunConfig};
 use crate::run::task::{task_request, TaskChoice};
 use crate::run::watch::Watch;
@@ -132,12 +132,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let watch = Watch::new(request.clone(), targets(&cell, &scenario));
 
     let specs = file.selected(&bridge);
-    let expect: Vec<String> = specs.iter().map(|p| p.name.clone()).collect();
-    let ready: Vec<String> = specs
-        .iter()
-        .filter(|p| p.ready)
-        .map(|p| p.name.clone())
-        .collect();
+    let (expect, ready) = expected_names(&specs);
     let scenario_file =
         std::env::temp_dir().join(format!("tma-run-{}-{request_id}.json", std::process::id()));
     let launch = if args.attach {
