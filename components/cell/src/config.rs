@@ -1,5 +1,5 @@
 //! The cell file (`models/cell.toml`): arm placement, table, fixtures, pieces,
-//! pick area, slots, homes, margins, scalings. See the file itself for the
+//! pick area, slots, place areas, homes, margins, scalings. See the file itself for the
 //! meaning of each key; every key carries its unit.
 
 use crate::arm_model::{ArmModel, JointVector, DOF};
@@ -66,6 +66,37 @@ impl PickArea {
     }
 }
 
+/// A rectangle of place poses (piece centres) for random pieces beyond the
+/// slots (`[[place_areas]]`): piece 5 on of a random task goes somewhere in one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlaceArea {
+    /// Name, for errors and docs (`far`, `near`).
+    pub name: String,
+    /// Lower x bound, m.
+    pub x_min: f64,
+    /// Upper x bound, m.
+    pub x_max: f64,
+    /// Lower y bound, m.
+    pub y_min: f64,
+    /// Upper y bound, m.
+    pub y_max: f64,
+    /// Minimum distance of a place drawn here from every other place (slots
+    /// and drawn places), m.
+    pub min_separation: f64,
+}
+
+impl PlaceArea {
+    /// Whether a point lies in the rectangle.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        (self.x_min..=self.x_max).contains(&x) && (self.y_min..=self.y_max).contains(&y)
+    }
+
+    /// Its area, m².
+    pub fn area(&self) -> f64 {
+        (self.x_max - self.x_min) * (self.y_max - self.y_min)
+    }
+}
+
 /// Everything in the cell file, checked.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CellConfig {
@@ -83,8 +114,10 @@ pub struct CellConfig {
     pub piece_size: Vector3<f64>,
     /// Where pieces are picked.
     pub pick_area: PickArea,
-    /// Where pieces are placed.
+    /// Where pieces are placed: the first random pieces, one per slot.
     pub slots: Vec<Slot>,
+    /// Where random pieces beyond the slots are placed (may be empty).
+    pub place_areas: Vec<PlaceArea>,
     /// Pre-grasp height above the grasp pose, m.
     pub approach_height: f64,
     /// Arm–arm clearance, m.
@@ -214,6 +247,37 @@ impl CellConfig {
             slots.push(slot);
         }
 
+        let mut place_areas: Vec<PlaceArea> = Vec::new();
+        for a in root.tables_or_empty(
+            "place_areas",
+            "[[place_areas]] tables: name, x_min_m, x_max_m, y_min_m, y_max_m, min_separation_m",
+        )? {
+            let area = PlaceArea {
+                name: a.string("name", "an area name such as `far`")?,
+                x_min: a.f64("x_min_m", "metres")?,
+                x_max: a.f64("x_max_m", "metres")?,
+                y_min: a.f64("y_min_m", "metres")?,
+                y_max: a.f64("y_max_m", "metres")?,
+                min_separation: a.f64_in("min_separation_m", 0.0, 10.0, "metres, >= 0")?,
+            };
+            if !(area.x_min < area.x_max && area.y_min < area.y_max) {
+                return Err(a.invalid(
+                    "x_min_m",
+                    "x_min_m < x_max_m and y_min_m < y_max_m",
+                    "an empty rectangle",
+                ));
+            }
+            if place_areas.iter().any(|o| o.name == area.name) {
+                return Err(a.invalid(
+                    "name",
+                    "a unique area name",
+                    format!("`{}` twice", area.name),
+                ));
+            }
+            a.finish()?;
+            place_areas.push(area);
+        }
+
         let g = root.table("grasp", "a [grasp] table with approach_height_m")?;
         let approach_height = g.f64_in("approach_height_m", 0.0, 1.0, "metres in [0, 1]")?;
         g.finish()?;
@@ -241,6 +305,7 @@ impl CellConfig {
             piece_size: Vector3::from(size),
             pick_area,
             slots,
+            place_areas,
             approach_height,
             margin,
             environment_margin,
@@ -371,6 +436,35 @@ mod tests {
         assert!(
             e.contains("joint8") && e.contains("arms[0].home_deg"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn place_areas_are_read_and_checked() {
+        let c = CellConfig::parse(&text(), Path::new("models/cell.toml"));
+        let Ok(c) = c else { panic!("{:?}", c.err()) };
+        assert!(c.place_areas.len() >= 2, "{:?}", c.place_areas);
+        for a in &c.place_areas {
+            assert!(a.area() > 0.0 && a.min_separation > 0.0, "{a:?}");
+        }
+        let empty = text().replacen("name = \"far\"", "name = \"near\"", 1);
+        let e = err_of(&empty);
+        assert!(
+            e.contains("place_areas[1].name") && e.contains("`near` twice"),
+            "{e}"
+        );
+        let e = err_of(&text().replacen("[[place_areas]]", "[[place_areas]]\nwidth_m = 1.0", 1));
+        assert!(e.contains("place_areas[0].width_m"), "{e}");
+        // Without place areas the file still parses (random tasks then stop at the slots).
+        let start = text().find("[[place_areas]]").unwrap_or(0);
+        let end = text().find("[grasp]").unwrap_or(0);
+        let mut t = text();
+        t.replace_range(start..end, "");
+        assert_eq!(
+            CellConfig::parse(&t, Path::new("c.toml"))
+                .map(|c| c.place_areas.len())
+                .ok(),
+            Some(0)
         );
     }
 

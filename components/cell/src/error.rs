@@ -93,18 +93,18 @@ pub enum CellError {
         /// Upper limit.
         max: f64,
     },
-    /// A scenario piece that no arm can pick and place.
-    #[error("{file}: piece `{piece}` cannot be handled by any arm: {reason}")]
-    Unreachable {
-        /// The scenario file (or `<generated>`).
+    /// A task (scenario) with problems: every one found, each naming the
+    /// piece(s) and the field, from [`crate::scenario::Scenario::check`].
+    /// Nothing is planned or moved for such a task.
+    #[error("{file}: invalid task, {} (nothing was planned or moved):{}", count(.problems), list(.problems))]
+    InvalidTask {
+        /// The scenario file (or `<generated>`, or the bus request).
         file: PathBuf,
-        /// The piece id.
-        piece: String,
-        /// Why, per arm.
-        reason: String,
+        /// Every problem, in the order [`crate::scenario::Scenario::check`] found them.
+        problems: Vec<TaskProblem>,
     },
-    /// A scenario that is inconsistent (overlapping pieces, duplicate ids,
-    /// a piece without a slot, ...).
+    /// A scenario that cannot be made or used (more random pieces than the
+    /// cell file has places for, a round without its pieces, ...).
     #[error("{file}: {message}")]
     InvalidScenario {
         /// The scenario file (or `<generated>`).
@@ -126,6 +126,64 @@ pub enum CellError {
         /// Attempts made.
         attempts: usize,
     },
+}
+
+/// What kind of problem a [`TaskProblem`] is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProblemKind {
+    /// The task has no pieces.
+    NoPieces,
+    /// A piece id is empty.
+    EmptyId,
+    /// Two pieces share an id.
+    DuplicateId,
+    /// A coordinate is NaN or infinite.
+    NotFinite,
+    /// A coordinate is beyond ±[`crate::scenario::MAX_COORDINATE_M`].
+    OutOfRange,
+    /// A piece's footprint at a pose is not wholly on the table top.
+    OffTable,
+    /// Two pieces overlap where they lie (pick poses).
+    OverlapAtPick,
+    /// Two pieces overlap where they go (place poses).
+    OverlapAtPlace,
+    /// Two pieces have the same place pose.
+    SamePlace,
+    /// A piece's place overlaps another piece's pick: it may still lie there
+    /// (the task planner orders no piece before another).
+    PlaceOnPick,
+    /// No arm can both pick and place the piece.
+    Unreachable,
+}
+
+/// One problem of a task: what, which pieces, which field.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskProblem {
+    /// The kind (tools may accept some, e.g. BILP accepts `Unreachable`).
+    pub kind: ProblemKind,
+    /// Ids of the pieces involved, in scenario order.
+    pub pieces: Vec<String>,
+    /// The field, e.g. `pieces[2].place.x`.
+    pub field: String,
+    /// What is wrong and what was expected, naming the pieces.
+    pub message: String,
+}
+
+impl std::fmt::Display for TaskProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+fn count(problems: &[TaskProblem]) -> String {
+    match problems.len() {
+        1 => "1 problem".into(),
+        n => format!("{n} problems"),
+    }
+}
+
+fn list(problems: &[TaskProblem]) -> String {
+    problems.iter().map(|p| format!("\n  * {p}")).collect()
 }
 
 /// Shorthand for results of this crate.

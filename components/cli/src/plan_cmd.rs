@@ -6,7 +6,7 @@ use crate::pipeline::{run as run_pipeline, PipelineOptions};
 use anyhow::bail;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use tma_cell::error::CellError;
+use tma_cell::error::{CellError, ProblemKind};
 use tma_cell::scenario::{Scenario, DEFAULT_PIECES};
 use tma_cell::Cell;
 use tma_global_motion_planner::{SafePointSearch, Strategy};
@@ -78,8 +78,9 @@ pub struct Args {
     json: bool,
 }
 
-/// The scenario of the flags. An unreachable piece is an error unless the
-/// algorithm is BILP (which ignores reachability and flags its result).
+/// The scenario of the flags. A task with problems is an error naming every
+/// one ([`Scenario::check`]), except that BILP (which ignores reachability
+/// and flags its result) accepts pieces no arm can handle.
 fn scenario(cell: &Cell, args: &Args) -> anyhow::Result<Scenario> {
     let Some(path) = &args.scenario else {
         return Ok(Scenario::random(cell, args.pieces, args.seed.unwrap_or(0))?);
@@ -87,7 +88,12 @@ fn scenario(cell: &Cell, args: &Args) -> anyhow::Result<Scenario> {
     let s = Scenario::load(path)?;
     match s.check(cell, path) {
         Ok(_) => Ok(s),
-        Err(CellError::Unreachable { .. }) if args.algorithm == Algorithm::Bilp => Ok(s),
+        Err(CellError::InvalidTask { problems, .. })
+            if args.algorithm == Algorithm::Bilp
+                && problems.iter().all(|p| p.kind == ProblemKind::Unreachable) =>
+        {
+            Ok(s)
+        }
         Err(e) => Err(e.into()),
     }
 }
@@ -114,4 +120,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("{e}");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    #[test]
+    fn pieces_are_parsed_and_exclude_a_scenario() {
+        let parse = |a: &[&str]| {
+            Cli::try_parse_from([&["tma", "--algorithm", "r-bilp"], a].concat()).map(|c| c.args)
+        };
+        assert_eq!(parse(&[]).map(|a| a.pieces).ok(), Some(DEFAULT_PIECES));
+        assert_eq!(parse(&["--pieces", "12"]).map(|a| a.pieces).ok(), Some(12));
+        assert!(parse(&["--pieces", "12", "--scenario", "t.json"]).is_err());
+    }
 }

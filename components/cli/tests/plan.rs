@@ -61,13 +61,18 @@ fn temp_file(name: &str, text: &str) -> PathBuf {
     path
 }
 
-/// Every piece once; rounds are the r-th piece of every arm; totals add up.
+/// [`assert_consistent_n`] for the default four pieces.
 fn assert_consistent(j: &Value) {
+    assert_consistent_n(j, 4);
+}
+
+/// `n` pieces, every one once; rounds are the r-th piece of every arm; totals add up.
+fn assert_consistent_n(j: &Value, n: usize) {
     let pieces: Vec<&str> = j["pieces"]
         .as_array()
         .map(|a| a.iter().filter_map(|p| p["id"].as_str()).collect())
         .unwrap_or_default();
-    assert_eq!(pieces.len(), 4, "{j}");
+    assert_eq!(pieces.len(), n, "{j}");
     let arms = j["sequence"].as_array().cloned().unwrap_or_default();
     assert_eq!(arms.len(), 2, "{j}");
     let mut seen: HashMap<&str, usize> = HashMap::new();
@@ -307,4 +312,58 @@ fn unknown_flag_values_are_refused_with_the_choices() {
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn random_tasks_of_twelve_pieces_are_planned_with_ids_p5_on() {
+    let j = plan_json(&["--pieces", "12", "--seed", "2", "--algorithm", "r-bilp"]);
+    assert_consistent_n(&j, 12);
+    let ids: Vec<&str> = j["pieces"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|p| p["id"].as_str()).collect())
+        .unwrap_or_default();
+    assert_eq!(&ids[..5], ["red", "green", "blue", "yellow", "p5"], "{j}");
+    assert_eq!(ids[11], "p12", "{j}");
+}
+
+#[test]
+fn the_committed_eight_piece_task_is_planned_by_its_own_ids() {
+    let file = models().join("scenarios/pieces-8.json");
+    let j = plan_json(&[
+        "--scenario",
+        &file.to_string_lossy(),
+        "--algorithm",
+        "r-bilp",
+    ]);
+    assert_consistent_n(&j, 8);
+    assert!(j["pieces"][0]["id"] == "bolt-1", "{j}");
+}
+
+#[test]
+fn a_task_with_three_bad_pieces_names_all_three_and_plans_nothing() {
+    let path = temp_file(
+        "three_bad.json",
+        r#"{"pieces":[{"id":"a","pick":{"x":-0.05,"y":0.0,"yaw":0.0},"place":{"x":-0.05,"y":0.3,"yaw":0.0}},
+                     {"id":"b","pick":{"x":-0.06,"y":0.01,"yaw":0.0},"place":{"x":0.05,"y":-0.3,"yaw":0.0}},
+                     {"id":"c","pick":{"x":0.1,"y":0.1,"yaw":0.0},"place":{"x":0.95,"y":0.0,"yaw":0.0}},
+                     {"id":"d","pick":{"x":12.0,"y":-0.1,"yaw":0.0},"place":{"x":0.1,"y":0.4,"yaw":0.0}}]}"#,
+    );
+    let o = tma(&["--scenario", &path.to_string_lossy(), "--algorithm", "bilp"]);
+    let e = stderr(&o);
+    assert!(!o.status.success());
+    assert!(
+        o.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    for needle in [
+        "three_bad.json",
+        "3 problems",
+        "pieces[0] `a` and pieces[1] `b` overlap at pick",
+        "pieces[2] `c`: place (0.950, 0.000)",
+        "off the table",
+        "pieces[3] `d`: `pick.x` = 12 m is beyond ±10 m",
+    ] {
+        assert!(e.contains(needle), "{needle:?} missing in\n{e}");
+    }
 }

@@ -3,6 +3,13 @@
 //! executed on it. Identical sequences (BSEQ is usually R-BILP's) share their
 //! strategy plans. With MuJoCo ([`Physics`]), every distinct plan is also run
 //! in the physics.
+//!
+//! A task with more feasible sequences than the task planner's enumeration
+//! limit ([`DEFAULT_LIMIT`], counted in closed form by [`sequence_count`])
+//! skips the enumerated baselines BSEQ and WSEQ (their rows say
+//! [`SKIPPED`]) and samples RSEQ and RSEQ×500 uniformly without enumerating
+//! ([`sample_sequences`]); up to the limit everything is as the task planner
+//! does it, so 4-piece results never change.
 
 use crate::experiment::mujoco::{MujocoRun, Physics};
 use crate::pipeline::report::serde_name;
@@ -13,8 +20,18 @@ use std::sync::Arc;
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
 use tma_global_motion_planner::{Planned, SafePointSearch, Strategy};
-use tma_task_planner::enumerate::random_sequences;
-use tma_task_planner::{Algorithm, BalanceRule, Objective, Sequence, Space};
+use tma_task_planner::enumerate::{random_sequences, DEFAULT_LIMIT};
+use tma_task_planner::{
+    Algorithm, BalanceRule, Metric, Objective, Options, Plan, Problem, Sequence, Space, Timings,
+};
+
+/// How the error of a skipped variant starts (BSEQ, WSEQ beyond the enumeration limit).
+pub const SKIPPED: &str = "skipped:";
+
+/// Whether a variant's row was skipped rather than failed.
+pub fn is_skipped(r: &VariantRun) -> bool {
+    r.error.as_deref().is_some_and(|e| e.starts_with(SKIPPED))
+}
 
 /// Random sequences per configuration for the Section 4.2 comparison.
 pub const RANDOM_SEQUENCES: usize = 500;
@@ -145,10 +162,168 @@ fn execute_all(
         .collect()
 }
 
-/// Mean estimated total of `n` random feasible sequences of the task.
+/// Feasible sequences of `space` (what the enumeration would visit), in
+/// closed form: per final count vector, the assignments reaching it times
+/// the orders of each arm's pieces. As `f64`: exact below 2^53.
+pub fn sequence_count(space: &Space) -> f64 {
+    let layers = assignment_layers(space);
+    layers.last().map_or(0.0, |last| {
+        last.iter().map(|(counts, n)| n * orders(counts)).sum()
+    })
+}
+
+/// `∏ n_k!`: the per-arm orders of a count vector.
+fn orders(counts: &[usize]) -> f64 {
+    counts
+        .iter()
+        .map(|&n| (1..=n).map(|x| x as f64).product::<f64>())
+        .product()
+}
+
+/// `layers[i]`: per count vector, the assignments of pieces `0..i` to
+/// allowed arms within the cap that reach it.
+fn assignment_layers(space: &Space) -> Vec<HashMap<Vec<usize>, f64>> {
+    let k = space.num_arms();
+    let mut layers = vec![HashMap::from([(vec![0; k], 1.0)])];
+    for i in 0..space.num_pieces() {
+        let mut next: HashMap<Vec<usize>, f64> = HashMap::new();
+        for (counts, n) in &layers[i] {
+            for a in (0..k).filter(|&a| space.allowed[a][i]) {
+                if space.cap.is_some_and(|c| counts[a] >= c) {
+                    continue;
+                }
+                let mut c = counts.clone();
+                c[a] += 1;
+                *next.entry(c).or_default() += n;
+            }
+        }
+        layers.push(next);
+    }
+    layers
+}
+
+/// SplitMix64: the sampler's seeded generator (a few lines; the CLI does
+/// not link `rand`).
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// An index drawn with probability proportional to `weights`.
+    fn weighted(&mut self, weights: &[f64]) -> usize {
+        let mut u = self.unit() * weights.iter().sum::<f64>();
+        for (i, w) in weights.iter().enumerate() {
+            if u < *w {
+                return i;
+            }
+            u -= w;
+        }
+        weights.iter().rposition(|w| *w > 0.0).unwrap_or(0)
+    }
+}
+
+/// `n` feasible sequences (per-arm piece-index orders) drawn uniformly with
+/// replacement, without enumerating: a final count vector by its number of
+/// sequences, an assignment reaching it uniformly (backwards through
+/// [`assignment_layers`]), then each arm's order uniformly. Empty when the
+/// space has no sequence.
+pub fn sample_sequences(space: &Space, n: usize, seed: u64) -> Vec<Vec<Vec<usize>>> {
+    let layers = assignment_layers(space);
+    let Some(last) = layers.last() else {
+        return Vec::new();
+    };
+    let finals: Vec<(&Vec<usize>, f64)> = last.iter().map(|(c, m)| (c, m * orders(c))).collect();
+    if finals.iter().all(|f| f.1 <= 0.0) {
+        return Vec::new();
+    }
+    let mut finals = finals;
+    finals.sort_by(|a, b| a.0.cmp(b.0));
+    let mut rng = SplitMix(seed);
+    (0..n)
+        .map(|_| {
+            let weights: Vec<f64> = finals.iter().map(|f| f.1).collect();
+            let mut counts = finals[rng.weighted(&weights)].0.clone();
+            let mut per_arm = vec![Vec::new(); space.num_arms()];
+            for i in (0..space.num_pieces()).rev() {
+                let options: Vec<f64> = (0..space.num_arms())
+                    .map(|a| {
+                        if !space.allowed[a][i] || counts[a] == 0 {
+                            return 0.0;
+                        }
+                        let mut c = counts.clone();
+                        c[a] -= 1;
+                        layers[i].get(&c).copied().unwrap_or(0.0)
+                    })
+                    .collect();
+                let a = rng.weighted(&options);
+                counts[a] -= 1;
+                per_arm[a].push(i);
+            }
+            for o in &mut per_arm {
+                // Fisher–Yates.
+                for j in (1..o.len()).rev() {
+                    let r = (rng.next() % (j as u64 + 1)) as usize;
+                    o.swap(j, r);
+                }
+            }
+            per_arm
+        })
+        .collect()
+}
+
+/// RSEQ on a task beyond the enumeration limit: one sampled sequence,
+/// not collision-checked.
+fn sampled_rseq(
+    problem: &Problem,
+    space: &Space,
+    objective: Objective,
+    seed: u64,
+) -> anyhow::Result<Plan> {
+    let t = std::time::Instant::now();
+    let orders = sample_sequences(space, 1, seed)
+        .pop()
+        .ok_or_else(|| anyhow::anyhow!("RSEQ: the task has no feasible sequence"))?;
+    let sequence = Sequence::from_orders(problem, orders);
+    let metric = Options::default().metric.unwrap_or(Metric::Time);
+    Ok(Plan {
+        algorithm: Algorithm::Rseq,
+        objective,
+        metric,
+        objective_value: sequence.cost(problem, metric, objective),
+        valid: sequence.valid,
+        sequence,
+        iterations: 0,
+        collision_free: None,
+        collisions: Vec::new(),
+        balance_cap: space.cap,
+        feasible_sequences: None,
+        timings: Timings {
+            sequence_ms: t.elapsed().as_secs_f64() * 1e3,
+            collision_check_ms: 0.0,
+        },
+    })
+}
+
+/// Mean estimated total of `n` random feasible sequences of the task
+/// (sampled without enumeration beyond the limit).
 fn random_mean(task: &Task, n: usize, seed: u64) -> anyhow::Result<f64> {
     let space = Space::new(&task.problem, true, BalanceRule::Auto)?;
-    let draws = random_sequences(&space, n, seed, u64::MAX)?;
+    let draws = if sequence_count(&space) > DEFAULT_LIMIT as f64 {
+        sample_sequences(&space, n, seed)
+    } else {
+        random_sequences(&space, n, seed, u64::MAX)?
+    };
     let total: f64 = draws
         .into_iter()
         .map(|o| Sequence::from_orders(&task.problem, o).estimated_total_s)
@@ -194,6 +369,11 @@ pub fn run_config(
         scenario: &scenario,
     });
     let mut done = HashMap::new();
+    // Beyond the enumeration limit: BSEQ and WSEQ skipped, RSEQ sampled.
+    let beyond = Space::new(&task.problem, true, BalanceRule::Auto)
+        .ok()
+        .map(|s| (sequence_count(&s), s))
+        .filter(|(n, _)| *n > DEFAULT_LIMIT as f64);
     for (v, (_, algorithm, objective)) in VARIANTS.iter().enumerate() {
         let mut run = VariantRun {
             variant: v,
@@ -208,7 +388,20 @@ pub fn run_config(
             executions: Vec::new(),
             error: None,
         };
-        match session.plan(*algorithm, *objective, seed, true) {
+        let planned = match (&beyond, algorithm) {
+            (Some((n, _)), Algorithm::Bseq | Algorithm::Wseq) => {
+                run.error = Some(format!(
+                    "{SKIPPED} {n:.3e} feasible sequences, more than the enumeration limit {DEFAULT_LIMIT}"
+                ));
+                out.runs.push(run);
+                continue;
+            }
+            (Some((_, space)), Algorithm::Rseq) => {
+                sampled_rseq(&task.problem, space, *objective, seed)
+            }
+            _ => session.plan(*algorithm, *objective, seed, true),
+        };
+        match planned {
             Ok(plan) => {
                 run.valid = plan.valid;
                 run.estimated_total_s = plan.sequence.estimated_total_s;
@@ -304,4 +497,89 @@ pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
         }
     }
     rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+    use tma_task_planner::enumerate::{count, for_each_sequence};
+
+    fn space(allowed: Vec<Vec<bool>>, cap: Option<usize>) -> Space {
+        Space { allowed, cap }
+    }
+
+    #[test]
+    fn the_closed_form_count_is_the_enumerations() {
+        let mut one_arm = vec![vec![true; 5]; 2];
+        one_arm[0][1] = false;
+        one_arm[1][3] = false;
+        for s in [
+            space(vec![vec![true; 4]; 2], Some(2)),
+            space(vec![vec![true; 4]; 2], None),
+            space(one_arm.clone(), Some(3)),
+            space(one_arm, None),
+            space(vec![vec![true; 3]; 3], Some(1)),
+        ] {
+            assert_eq!(
+                Ok(sequence_count(&s) as u64),
+                count(&s, DEFAULT_LIMIT),
+                "{s:?}"
+            );
+        }
+        // 12 pieces, 2 arms, cap 6: C(12,6)·6!·6! = 479 001 600 > the limit.
+        let big = space(vec![vec![true; 12]; 2], Some(6));
+        assert_eq!(sequence_count(&big), 479_001_600.0);
+        assert!(sequence_count(&big) > DEFAULT_LIMIT as f64);
+    }
+
+    #[test]
+    fn samples_are_feasible_seeded_and_uniform() {
+        let mut allowed = vec![vec![true; 4]; 2];
+        allowed[1][0] = false;
+        let s = space(allowed, Some(3));
+        let mut all = Vec::new();
+        let _ = for_each_sequence(&s, DEFAULT_LIMIT, |o| all.push(o.to_vec()));
+        let n = 200 * all.len();
+        let draws = sample_sequences(&s, n, 3);
+        assert_eq!(draws, sample_sequences(&s, n, 3));
+        assert_ne!(draws, sample_sequences(&s, n, 4));
+        let mut seen: HashMap<Vec<Vec<usize>>, usize> = HashMap::new();
+        for d in &draws {
+            assert!(s.admits(d), "{d:?}");
+            *seen.entry(d.clone()).or_default() += 1;
+        }
+        assert_eq!(seen.len(), all.len(), "every sequence is drawn");
+        // 200 expected each: a binomial's 5 σ is about 70.
+        for (o, c) in &seen {
+            assert!((130..=270).contains(c), "{o:?} drawn {c} times of {n}");
+        }
+        assert!(sample_sequences(&space(vec![vec![false; 2]; 2], None), 3, 0).is_empty());
+    }
+
+    #[test]
+    fn a_sampled_rseq_is_a_valid_unchecked_plan_of_the_task() {
+        let p = 12;
+        let problem = Problem {
+            pieces: (0..p as u32).collect(),
+            arms: ["left", "right"]
+                .map(|name| tma_task_planner::ArmInput {
+                    name: name.into(),
+                    reach: tma_task_planner::Reach::all(p),
+                    time: tma_task_planner::CostTable::from_fn(p, |_| 1.0),
+                    distance: None,
+                })
+                .to_vec(),
+        };
+        let s = Space::new(&problem, true, BalanceRule::Auto);
+        let Ok(s) = s else { panic!("{s:?}") };
+        assert!(sequence_count(&s) > DEFAULT_LIMIT as f64);
+        let plan = sampled_rseq(&problem, &s, Objective::Total, 5);
+        let Ok(plan) = plan else { panic!("{plan:?}") };
+        assert!(plan.valid && plan.collision_free.is_none());
+        assert_eq!(plan.algorithm, Algorithm::Rseq);
+        assert!(s.admits(&plan.sequence.orders));
+        assert_eq!(plan.sequence.orders.iter().map(Vec::len).sum::<usize>(), p);
+        assert!(plan.objective_value.is_finite());
+    }
 }

@@ -22,7 +22,7 @@ pub mod tables;
 
 use crate::experiment::configuration::{csv_rows, run_config, ConfigResult, CSV_HEADER, VARIANTS};
 use crate::experiment::figures::{box_plot_svg, write_png};
-use crate::experiment::tables::tables;
+use crate::experiment::tables::{skipped_note, tables};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -62,6 +62,9 @@ pub struct ExperimentSummary {
     pub wall_s: f64,
     /// Configurations that could not be set up.
     pub failed: usize,
+    /// Why BSEQ and WSEQ were skipped in some configurations (beyond the
+    /// enumeration limit), as `tables.md` says it; `None` when they were not.
+    pub skipped: Option<String>,
     /// Wall time of every plan run in MuJoCo, s (empty without `mujoco`).
     pub mujoco_wall_s: Vec<f64>,
     /// Files written.
@@ -176,6 +179,7 @@ pub fn execute(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
     Ok(ExperimentSummary {
         wall_s,
         failed: results.iter().filter(|c| c.error.is_some()).count(),
+        skipped: skipped_note(&results),
         mujoco_wall_s: results
             .iter()
             .flat_map(|c| c.mujoco_wall_s.clone())
@@ -240,6 +244,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "{} configurations in {:.1} s ({} could not be set up)",
         args.configs, summary.wall_s, summary.failed
     );
+    if let Some(note) = &summary.skipped {
+        println!("{}", note.replace("**", ""));
+    }
     if args.mujoco {
         let mut w = summary.mujoco_wall_s.clone();
         w.sort_by(f64::total_cmp);
@@ -253,6 +260,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("{}", f.display());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod args_tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    #[test]
+    fn pieces_are_parsed_with_the_four_piece_default() {
+        let parse =
+            |a: &[&str]| Cli::try_parse_from([&["tma", "--out", "x"], a].concat()).map(|c| c.args);
+        assert_eq!(
+            parse(&[]).map(|a| a.pieces).ok(),
+            Some(tma_cell::scenario::DEFAULT_PIECES)
+        );
+        assert_eq!(parse(&["--pieces", "6"]).map(|a| a.pieces).ok(), Some(6));
+        assert!(parse(&["--pieces", "-1"]).is_err());
+    }
 }
 
 /// `--mujoco` end to end: the experiment's rows and one plan in MuJoCo. Part

@@ -2,7 +2,7 @@
 //! numbers (DESIGN.md) beside ours where it reports them, and with
 //! `--mujoco` the plans as MuJoCo executed them.
 
-use crate::experiment::configuration::{ConfigResult, Execution, VariantRun, VARIANTS};
+use crate::experiment::configuration::{is_skipped, ConfigResult, Execution, VariantRun, VARIANTS};
 use crate::experiment::stats::{mean, quantile, wilcoxon};
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -298,6 +298,28 @@ fn mujoco_table(out: &mut String, results: &[ConfigResult], strategies: &[Strate
     let _ = writeln!(out);
 }
 
+/// Configurations whose enumerated baselines (BSEQ, WSEQ) were skipped
+/// because the task has more feasible sequences than the enumeration limit.
+pub fn skipped_configurations(results: &[ConfigResult]) -> usize {
+    results
+        .iter()
+        .filter(|c| c.runs.iter().any(is_skipped))
+        .count()
+}
+
+/// The paragraph saying which baselines were skipped and how RSEQ was drawn;
+/// `None` when nothing was skipped (every 4-piece experiment).
+pub fn skipped_note(results: &[ConfigResult]) -> Option<String> {
+    let n = skipped_configurations(results);
+    (n > 0).then(|| {
+        format!(
+            "**Enumerated baselines:** BSEQ and WSEQ skipped in {n} of {} configurations: their tasks have more feasible sequences than the task planner's enumeration limit ({}), so they have no BSEQ or WSEQ rows and no such comparison in Section 4.2. RSEQ and RSEQ×500 there are sampled uniformly without enumeration, and that RSEQ sequence is not collision-checked.",
+            results.len(),
+            tma_task_planner::enumerate::DEFAULT_LIMIT
+        )
+    })
+}
+
 /// The whole `tables.md`; with `mujoco`, the table of the plans as MuJoCo executed them.
 pub fn tables(
     results: &[ConfigResult],
@@ -313,6 +335,9 @@ pub fn tables(
         "**Calibration:** the R-BILP sequence collides under simultaneous execution in {colliding} of {checked} configurations ({:.1} %; paper 46.6 %, target 30–60 %). Configurations that could not be set up: {failed}.\n",
         100.0 * colliding as f64 / checked.max(1) as f64
     );
+    if let Some(note) = skipped_note(results) {
+        let _ = writeln!(out, "{note}\n");
+    }
     table1(&mut out, results);
     section42(&mut out, results);
     tables23(&mut out, results);
@@ -321,4 +346,61 @@ pub fn tables(
         mujoco_table(&mut out, results, strategies);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::configuration::SKIPPED;
+
+    fn run(variant: usize, error: Option<String>) -> VariantRun {
+        VariantRun {
+            variant,
+            valid: error.is_none(),
+            estimated_total_s: if error.is_none() { 60.0 } else { f64::NAN },
+            makespan_s: f64::NAN,
+            rounds: 2,
+            iterations: 1,
+            collision_free: None,
+            sequence_ms: 1.0,
+            collision_check_ms: 0.0,
+            executions: Vec::new(),
+            error,
+        }
+    }
+
+    fn config(skip: bool) -> ConfigResult {
+        ConfigResult {
+            config: 0,
+            seed: 0,
+            estimate_ms: 1.0,
+            random_mean_s: 70.0,
+            runs: (0..VARIANTS.len())
+                .map(|v| {
+                    let skipped = skip && matches!(VARIANTS[v].0, "bseq" | "wseq");
+                    run(
+                        v,
+                        skipped.then(|| format!("{SKIPPED} 4.8e8 feasible sequences")),
+                    )
+                })
+                .collect(),
+            mujoco_wall_s: Vec::new(),
+            error: None,
+        }
+    }
+
+    #[test]
+    fn skipped_baselines_are_said_in_the_tables_and_only_then() {
+        let strategies = [Strategy::Sequential];
+        let both = [config(true), config(false)];
+        assert_eq!(skipped_configurations(&both), 1);
+        let t = tables(&both, &strategies, false, "h");
+        assert!(
+            t.contains("BSEQ and WSEQ skipped in 1 of 2 configurations"),
+            "{t}"
+        );
+        assert!(t.contains("RSEQ and RSEQ×500 there are sampled"), "{t}");
+        let t = tables(&[config(false)], &strategies, false, "h");
+        assert!(!t.contains("Enumerated baselines") && skipped_note(&[config(false)]).is_none());
+    }
 }

@@ -184,3 +184,41 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    #[test]
+    fn pieces_are_parsed_and_exclude_a_scenario() {
+        let parse = |a: &[&str]| Cli::try_parse_from([&["tma"], a].concat()).map(|c| c.args);
+        assert_eq!(parse(&[]).map(|a| a.pieces).ok(), Some(DEFAULT_PIECES));
+        assert_eq!(parse(&["--pieces", "8"]).map(|a| a.pieces).ok(), Some(8));
+        assert!(parse(&["--pieces", "eight"]).is_err());
+        assert!(parse(&["--pieces", "8", "--scenario", "t.json"]).is_err());
+    }
+
+    #[test]
+    fn a_seeded_task_of_eight_pieces_is_a_request_of_eight() {
+        let cell = Cell::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models"));
+        let Ok(cell) = cell else {
+            panic!("{:?}", cell.err())
+        };
+        let sc = Scenario::random(&cell, 8, 0);
+        let Ok(sc) = sc else { panic!("{sc:?}") };
+        let choice = TaskChoice::parse("r-bilp", "coordinated", "binary", "default", 0);
+        let Ok(choice) = choice else {
+            panic!("{choice:?}")
+        };
+        let req = task_request(&cell, &sc, 1, &choice, 0);
+        assert_eq!(req.num_pieces, 8);
+        assert_eq!(req.pieces[7].name, "p8");
+    }
+}
