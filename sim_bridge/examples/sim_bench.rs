@@ -2,16 +2,17 @@
 //! (`dt / sim_step`) and of the bridge (`1e6 / sim_realtime_factor`).
 //!
 //! `cargo run --release -p tma-sim-bridge --example sim_bench` (`tma bench`
-//! runs the same benchmarks among the project's, without the factors).
+//! runs the same benchmarks among the project's, without the factors); the
+//! cell is built from `$TMA_MODELS` (default `models/`) as the bridge starts.
 
 use tma_bench::{measure, Budget};
-use tma_sim_bridge::bench::{benches, cell_mjcf_path, realtime_factor, realtime_factor_of_median};
-use tma_sim_bridge::mujoco::Model;
+use tma_sim_bridge::bench::{
+    benches, default_cell, models_dir, realtime_factor, realtime_factor_of_median,
+};
 
 fn main() {
-    let path = cell_mjcf_path();
-    let dt = match Model::from_xml_file(&path) {
-        Ok(m) => m.timestep(),
+    let dt = match default_cell(&models_dir()) {
+        Ok(sim) => sim.timestep(),
         Err(e) => {
             eprintln!("{e}");
             std::process::exit(1);

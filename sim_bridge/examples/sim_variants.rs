@@ -3,12 +3,13 @@
 //!
 //! `cargo run --release -p tma-sim-bridge --example sim_variants -- [NAME=FILE ...]`
 //!
-//! Variants: `cell` (the committed `models/cell.xml`), each of its speed
+//! Variants: `cell` (the MJCF the bridge generates at start from the cell
+//! file in `$TMA_MODELS`, default `models/`, and its default task), each of its speed
 //! settings undone: `newton` (`CellSim` always with Newton), `awake` (without
 //! sleeping pieces, as `mj_step` always is), `implicit`
 //! (`integrator="implicit"`), `dense` (dense Jacobians), `base contact`
 //! (without the link0–link1 excludes); and every `NAME=FILE` given (e.g. an
-//! older `cell.xml` from git), with neither run-time speed-up of `CellSim`.
+//! MJCF written by an older `tma model mjcf`), with neither run-time speed-up of `CellSim`.
 //! Prints, per variant, `mj_step`, `sim_step` and `sim_realtime_factor` (one
 //! simulated second of the bridge): wall median and p10, and the median of
 //! the thread's CPU time (the load-independent number for the long runs); and
@@ -21,7 +22,7 @@ use std::time::Instant;
 use tma_bench::Bench;
 use tma_cell::simple_round::PlanarPose;
 use tma_cell::Cell;
-use tma_sim_bridge::bench::{cell_mjcf_path, mj_step_bench, realtime_bench, step_bench};
+use tma_sim_bridge::bench::{cell_mjcf, mj_step_bench, models_dir, realtime_bench, step_bench};
 use tma_sim_bridge::mujoco::Model;
 use tma_sim_bridge::physics::{ArmSpec, ArmTrajectory, CellSim, SimOptions};
 
@@ -188,18 +189,18 @@ impl Series {
 }
 
 fn main() {
-    let path = cell_mjcf_path();
-    let text = match std::fs::read_to_string(&path) {
+    let models = models_dir();
+    let text = match cell_mjcf(&models) {
         Ok(t) => t,
         Err(e) => {
-            eprintln!("{}: {e}", path.display());
+            eprintln!("{}: {e}", models.display());
             std::process::exit(1);
         }
     };
-    let planned = match Cell::load(path.parent().unwrap_or(std::path::Path::new("."))) {
+    let planned = match Cell::load(&models) {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("the cell next to {}: {e}", path.display());
+            eprintln!("{}: {e}", models.display());
             std::process::exit(1);
         }
     };

@@ -19,16 +19,19 @@
 //!   ([`realtime_factor_of_median`]); with dt = 2 ms, a 40 µs `sim_step`
 //!   median is 50× ([`realtime_factor`]).
 //!
-//! The cell comes from `$TMA_CELL_MJCF` or else `models/cell.xml` of the
-//! workspace; when it is missing or does not load, [`benches`] lists each
-//! benchmark with that error (`tma_bench::Bench::failed`), never a
+//! The cell is built as the sim bridge builds it at start
+//! ([`crate::bridge::setup::build`]): from the cell file in `$TMA_MODELS`, or
+//! else the workspace's `models/`, and the bridge's default task (seed 0,
+//! `DEFAULT_PIECES` random pieces). When it does not load, [`benches`] lists
+//! each benchmark with that error (`tma_bench::Bench::failed`), never a
 //! meaningless number.
 
 use std::path::{Path, PathBuf};
 
 use tma_bench::Bench;
 
-use crate::physics::{ArmSpec, ArmTrajectory, CellSim, PhysicsError, SimOptions};
+use crate::bridge::setup::{self, PieceSource, DEFAULT_SEED};
+use crate::physics::{ArmTrajectory, CellSim, PhysicsError};
 
 /// Simulated seconds per wall second, from the timestep (s) and the median of one step (µs).
 pub fn realtime_factor(timestep_s: f64, step_median_us: f64) -> f64 {
@@ -40,11 +43,40 @@ pub fn realtime_factor_of_median(median_us: f64) -> f64 {
     1e6 / median_us
 }
 
-/// Where the generated cell MJCF is looked for.
-pub fn cell_mjcf_path() -> PathBuf {
-    std::env::var_os("TMA_CELL_MJCF")
+/// The folder of the cell file the benchmarks build from: `$TMA_MODELS`, else the workspace's `models/`.
+pub fn models_dir() -> PathBuf {
+    std::env::var_os("TMA_MODELS")
         .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/cell.xml"))
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../models"))
+}
+
+/// The bridge's default task in the cell of `models` (`--seed 0`, the default piece count).
+pub fn default_task(
+    models: &Path,
+) -> Result<(tma_cell::Cell, tma_cell::scenario::Scenario), String> {
+    let cell = tma_cell::Cell::load(models).map_err(|e| e.to_string())?;
+    let source = PieceSource::Seed {
+        seed: DEFAULT_SEED,
+        pieces: tma_cell::scenario::DEFAULT_PIECES,
+    };
+    let task = setup::scenario(&cell, &source).map_err(|e| e.to_string())?;
+    Ok((cell, task))
+}
+
+/// The MJCF the sim bridge generates at start from the cell file in
+/// `models` and its default task ([`default_task`]).
+pub fn cell_mjcf(models: &Path) -> Result<String, String> {
+    let (cell, task) = default_task(models)?;
+    Ok(tma_cell::mjcf::generate(&cell, &task))
+}
+
+/// The simulated cell the sim bridge starts with from the cell file in
+/// `models` ([`default_task`], both arms at home).
+pub fn default_cell(models: &Path) -> Result<CellSim, String> {
+    let (cell, task) = default_task(models)?;
+    setup::build_in(&cell, &task, None)
+        .map(|(sim, _)| sim)
+        .map_err(|e| e.to_string())
 }
 
 /// Name and description of each benchmark (also of its set-up failure).
@@ -65,16 +97,15 @@ const REALTIME: (&str, &str) = (
 /// when the cell does not load, each is listed with the error
 /// ([`Bench::failed`]), so `tma bench` names it rather than leaving it out.
 pub fn benches() -> Vec<Bench> {
-    benches_on(&cell_mjcf_path())
+    benches_on(&models_dir())
 }
 
-/// [`benches`] on the cell MJCF at `path`.
-pub fn benches_on(path: &Path) -> Vec<Bench> {
-    let specs = [ArmSpec::standard("left"), ArmSpec::standard("right")];
+/// [`benches`] on the cell file in `models` ([`default_cell`]).
+pub fn benches_on(models: &Path) -> Vec<Bench> {
     let on_a_cell = |(name, what): (&'static str, &'static str), bench: fn(CellSim) -> Bench| {
-        match CellSim::from_file(path, &specs, SimOptions::default()) {
+        match default_cell(models) {
             Ok(sim) => bench(sim),
-            Err(e) => Bench::failed(name, what, format!("{}: {e}", path.display())),
+            Err(e) => Bench::failed(name, what, format!("{}: {e}", models.display())),
         }
     };
     vec![
@@ -200,12 +231,12 @@ mod tests {
 
     #[test]
     fn a_cell_that_does_not_load_lists_every_benchmark_with_the_error() {
-        let benches = benches_on(Path::new("/nonexistent/cell.xml"));
+        let benches = benches_on(Path::new("/nonexistent/models"));
         let names: Vec<_> = benches.iter().map(|b| b.name).collect();
         assert_eq!(names, ["sim_step", "mj_step", "sim_realtime_factor"]);
         for b in &benches {
             let e = b.check().expect_err("a set-up error");
-            assert!(e.to_string().contains("/nonexistent/cell.xml"), "{e}");
+            assert!(e.to_string().contains("/nonexistent/models"), "{e}");
         }
     }
 }

@@ -1,26 +1,17 @@
-//! The physics on the generated cell (`models/cell.xml`, from `tma_cell::mjcf`),
-//! cross-checked against `tma-cell`'s kinematics and planned motions.
+//! The physics on the generated cell (`tma_cell::mjcf` from `models/cell.toml`
+//! and a task of its slots, as the bridge builds it), cross-checked against
+//! `tma-cell`'s kinematics and planned motions.
 
 mod common;
-
-use std::path::PathBuf;
 
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use tma_cell::simple_round::PlanarPose;
 use tma_cell::{Cell, FrameId, JointVector};
 use tma_sim_bridge::mujoco::ObjType;
-use tma_sim_bridge::physics::{
-    ArmSpec, ArmTrajectory, CellSim, ContactKind, GripperCommand, SimOptions,
-};
+use tma_sim_bridge::physics::{ArmTrajectory, CellSim, ContactKind, GripperCommand, SimOptions};
 
-fn models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
-}
-
-fn cell() -> Cell {
-    Cell::load(models()).expect("models/cell.toml")
-}
+use common::cell;
 
 /// The generated cell with both arms at their home configuration.
 fn sim(cell: &Cell) -> CellSim {
@@ -28,8 +19,7 @@ fn sim(cell: &Cell) -> CellSim {
 }
 
 fn sim_with(cell: &Cell, options: SimOptions) -> CellSim {
-    let specs = [ArmSpec::standard("left"), ArmSpec::standard("right")];
-    let mut s = CellSim::from_file(models().join("cell.xml"), &specs, options).expect("cell.xml");
+    let mut s = common::generated(cell, &common::slots_task(cell), options);
     for (k, name) in ["left", "right"].iter().enumerate() {
         s.set_arm_joints(k, &cell.arm(name).expect("arm").home)
             .expect("home");

@@ -4,18 +4,15 @@
 
 mod common;
 
-use std::path::PathBuf;
-
-use tma_sim_bridge::physics::{ArmSpec, CellSim, ContactKind, SimOptions};
+use tma_sim_bridge::physics::{CellSim, ContactKind, SimOptions};
 
 fn sim(sleep: bool) -> CellSim {
-    let specs = [ArmSpec::standard("left"), ArmSpec::standard("right")];
     let options = SimOptions {
         resting_pieces_sleep: sleep,
         ..SimOptions::default()
     };
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models/cell.xml");
-    CellSim::from_file(path, &specs, options).expect("cell.xml")
+    let cell = common::cell();
+    common::generated(&cell, &common::slots_task(&cell), options)
 }
 
 fn poses(s: &CellSim) -> Vec<([f64; 3], [f64; 4])> {

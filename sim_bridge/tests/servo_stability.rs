@@ -6,11 +6,11 @@
 //! must be stable at the cell's timestep at every configuration; the margin
 //! stated by `tma_cell::mjcf::ARM_KP` (about 1.7 × the gains) is checked too.
 
-use std::path::PathBuf;
+mod common;
 
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
-use tma_sim_bridge::physics::{ArmSpec, CellSim, SimOptions};
+use tma_sim_bridge::physics::{CellSim, SimOptions};
 
 /// Largest |eigenvalue| of one Euler step of the servo loop at the current
 /// configuration, with the servo gains scaled by `scale`.
@@ -60,9 +60,8 @@ fn spectral_radius(s: &CellSim, scale: f64) -> f64 {
 
 #[test]
 fn the_servo_loop_is_stable_under_euler_at_the_cell_timestep() {
-    let specs = [ArmSpec::standard("left"), ArmSpec::standard("right")];
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models/cell.xml");
-    let mut s = CellSim::from_file(path, &specs, SimOptions::default()).expect("cell.xml");
+    let cell = common::cell();
+    let mut s = common::generated(&cell, &common::slots_task(&cell), SimOptions::default());
     assert_eq!(s.model().integrator(), 0, "Euler");
     let mut rng = rand::rngs::StdRng::seed_from_u64(11);
     let (mut at_gains, mut at_1_5, mut at_2_5): (f64, f64, f64) = (0.0, 0.0, 0.0);

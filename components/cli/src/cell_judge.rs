@@ -1,5 +1,8 @@
-//! How MuJoCo's `CELL_STATE` is judged: arm–arm contact episodes and which
-//! pieces lie at their place pose. `tma run` (its `run::watch::Watch`, on the
+//! How MuJoCo's `CELL_STATE` is judged: arm–arm contact episodes, unplanned
+//! contacts with pieces (`KIND_ARM_PIECE`: an arm link, the other arm, or a
+//! gripper touching a piece it is not grasping; `KIND_PIECE_PIECE`: a carried
+//! piece against another, or two pieces; the bridge classifies them) and
+//! which pieces lie at their place pose. `tma run` (its `run::watch::Watch`, on the
 //! bus) and `tma experiment --mujoco` (`experiment::mujoco`, in process) both
 //! judge with [`CellJudge`], so a run and an experiment row count contacts
 //! and placements alike.
@@ -26,10 +29,13 @@ pub const PLACE_TOLERANCE_YAW_RAD: f64 = 10.0 * PI / 180.0;
 /// Before the task, a piece must lie this near its pick pose, m.
 pub const PICK_TOLERANCE_M: f64 = 0.02;
 
-/// One arm–arm contact as MuJoCo reported it: consecutive `CELL_STATE`s with
-/// an arm–arm contact count as one.
+/// One contact as MuJoCo reported it: for arm–arm contacts, consecutive
+/// `CELL_STATE`s with any arm–arm contact count as one; for unplanned piece
+/// contacts, consecutive states with the same pair of bodies.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ContactEpisode {
+    /// `arm_arm`, `arm_piece` (unplanned) or `piece_piece` ([`kind_name`]).
+    pub kind: &'static str,
     /// Simulated time of the first message showing it, s.
     pub sim_time_s: f64,
     /// The first pair of bodies in contact (model names): one…
@@ -102,11 +108,29 @@ pub fn is_placed(t: &Target, p: &PieceState) -> bool {
     p.held_by.is_empty() && d <= PLACE_TOLERANCE_M && yaw_err <= PLACE_TOLERANCE_YAW_RAD
 }
 
+/// The report name of a `contact_t` kind the judge counts (`None` for the others).
+pub fn kind_name(kind: i8) -> Option<&'static str> {
+    match kind {
+        Contact::KIND_ARM_ARM => Some("arm_arm"),
+        Contact::KIND_ARM_PIECE => Some("arm_piece"),
+        Contact::KIND_PIECE_PIECE => Some("piece_piece"),
+        _ => None,
+    }
+}
+
+/// Whether a contact is an unplanned one with a piece.
+fn unplanned_piece(kind: i8) -> bool {
+    kind == Contact::KIND_ARM_PIECE || kind == Contact::KIND_PIECE_PIECE
+}
+
 /// The judgement of a stream of `CELL_STATE`s (no I/O).
 pub struct CellJudge {
     targets: Vec<Target>,
     contacts: Vec<ContactEpisode>,
     in_contact: bool,
+    piece_contacts: Vec<ContactEpisode>,
+    /// Pairs of the previous state's unplanned piece contacts, index into `piece_contacts`.
+    piece_pairs: Vec<(String, String, usize)>,
     last: Option<CellState>,
 }
 
@@ -117,6 +141,8 @@ impl CellJudge {
             targets,
             contacts: Vec::new(),
             in_contact: false,
+            piece_contacts: Vec::new(),
+            piece_pairs: Vec::new(),
             last: None,
         }
     }
@@ -136,8 +162,77 @@ impl CellJudge {
         &self.contacts
     }
 
-    /// Takes a `CELL_STATE`; a line when an arm–arm contact starts.
+    /// The unplanned contacts with pieces so far (`arm_piece`, `piece_piece`),
+    /// an episode per pair of bodies and stretch of consecutive states.
+    pub fn piece_contacts(&self) -> &[ContactEpisode] {
+        &self.piece_contacts
+    }
+
+    /// Every episode so far: arm–arm, then unplanned piece contacts.
+    pub fn all_contacts(&self) -> Vec<ContactEpisode> {
+        let mut v = self.contacts.clone();
+        v.extend(self.piece_contacts.iter().cloned());
+        v
+    }
+
+    /// One line naming the unplanned piece contacts; `None` when there were none.
+    pub fn piece_contacts_error(&self) -> Option<String> {
+        let e = &self.piece_contacts;
+        let first = e.first()?;
+        Some(format!(
+            "{} unplanned contact(s) with pieces in MuJoCo, the first {} {} – {} at sim time {:.2} s",
+            e.len(),
+            first.kind,
+            first.body_a,
+            first.body_b,
+            first.sim_time_s
+        ))
+    }
+
+    /// Takes the unplanned piece contacts of `c`; lines for the new episodes.
+    fn on_piece_contacts(&mut self, c: &CellState) -> Vec<String> {
+        let mut lines = Vec::new();
+        let mut now: Vec<(String, String, usize)> = Vec::new();
+        for k in c.contacts.iter().filter(|k| unplanned_piece(k.kind)) {
+            let (a, b) = if k.body_a <= k.body_b {
+                (&k.body_a, &k.body_b)
+            } else {
+                (&k.body_b, &k.body_a)
+            };
+            if let Some(&(_, _, i)) = now.iter().find(|(x, y, _)| x == a && y == b) {
+                let e = &mut self.piece_contacts[i];
+                e.max_depth_m = e.max_depth_m.max(k.depth_m);
+                continue;
+            }
+            let i = match self.piece_pairs.iter().find(|(x, y, _)| x == a && y == b) {
+                Some(&(_, _, i)) => i,
+                None => {
+                    let kind = kind_name(k.kind).unwrap_or("arm_piece");
+                    lines.push(format!(
+                        "unplanned {kind} contact {} – {} at sim time {:.2} s",
+                        k.body_a, k.body_b, c.sim_time_s
+                    ));
+                    self.piece_contacts.push(ContactEpisode {
+                        kind,
+                        sim_time_s: c.sim_time_s,
+                        body_a: k.body_a.clone(),
+                        body_b: k.body_b.clone(),
+                        max_depth_m: 0.0,
+                    });
+                    self.piece_contacts.len() - 1
+                }
+            };
+            let e = &mut self.piece_contacts[i];
+            e.max_depth_m = e.max_depth_m.max(k.depth_m);
+            now.push((a.clone(), b.clone(), i));
+        }
+        self.piece_pairs = now;
+        lines
+    }
+
+    /// Takes a `CELL_STATE`; a line when an arm–arm or an unplanned piece contact starts.
     pub fn on_cell_state(&mut self, c: &CellState) -> Option<String> {
+        let piece_lines = self.on_piece_contacts(c);
         let arm_arm: Vec<&Contact> = c
             .contacts
             .iter()
@@ -146,6 +241,7 @@ impl CellJudge {
         let line = match (arm_arm.first(), self.in_contact) {
             (Some(k), false) => {
                 self.contacts.push(ContactEpisode {
+                    kind: "arm_arm",
                     sim_time_s: c.sim_time_s,
                     body_a: k.body_a.clone(),
                     body_b: k.body_b.clone(),
@@ -165,7 +261,8 @@ impl CellJudge {
         }
         self.in_contact = !arm_arm.is_empty();
         self.last = Some(c.clone());
-        line
+        let lines: Vec<String> = line.into_iter().chain(piece_lines).collect();
+        (!lines.is_empty()).then(|| lines.join("; "))
     }
 
     /// Checks that the cell's pieces lie at the task's pick poses (a bridge
@@ -278,6 +375,93 @@ mod tests {
             judge.placed(&at_place_turned(&t, FRAC_PI_2)),
             vec![(t.id, false)]
         );
+    }
+
+    fn contact(kind: i8, a: &str, b: &str, depth: f64) -> Contact {
+        Contact {
+            kind,
+            body_a: a.into(),
+            body_b: b.into(),
+            depth_m: depth,
+            position: [0.0; 3],
+        }
+    }
+
+    fn state(t: f64, contacts: Vec<Contact>) -> CellState {
+        CellState {
+            sim_time_s: t,
+            num_contacts: contacts.len() as i32,
+            contacts,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn unplanned_piece_contacts_are_episodes_per_pair_planned_ones_are_not_counted() {
+        let mut j = CellJudge::new(Vec::new());
+        let grasp = || {
+            contact(
+                Contact::KIND_GRIPPER_PIECE,
+                "left_finger_a",
+                "piece_red",
+                0.001,
+            )
+        };
+        assert!(j.on_cell_state(&state(0.0, vec![grasp()])).is_none());
+        let line = j.on_cell_state(&state(
+            0.02,
+            vec![
+                grasp(),
+                contact(Contact::KIND_ARM_PIECE, "right_link5", "piece_red", 0.002),
+            ],
+        ));
+        assert!(
+            line.as_deref()
+                .is_some_and(|l| l.contains("right_link5") && l.contains("arm_piece")),
+            "{line:?}"
+        );
+        // The same pair in the next state (either order) is the same episode.
+        assert!(j
+            .on_cell_state(&state(
+                0.04,
+                vec![contact(
+                    Contact::KIND_ARM_PIECE,
+                    "piece_red",
+                    "right_link5",
+                    0.004
+                )]
+            ))
+            .is_none());
+        j.on_cell_state(&state(
+            0.06,
+            vec![contact(
+                Contact::KIND_PIECE_PIECE,
+                "piece_red",
+                "piece_p2",
+                0.0,
+            )],
+        ));
+        j.on_cell_state(&state(0.08, vec![]));
+        j.on_cell_state(&state(
+            0.1,
+            vec![contact(
+                Contact::KIND_ARM_PIECE,
+                "right_link5",
+                "piece_red",
+                0.0,
+            )],
+        ));
+        let kinds: Vec<_> = j.piece_contacts().iter().map(|e| e.kind).collect();
+        assert_eq!(kinds, ["arm_piece", "piece_piece", "arm_piece"]);
+        assert_eq!(j.piece_contacts()[0].max_depth_m, 0.004);
+        assert!(j.contacts().is_empty(), "no arm–arm contact");
+        let e = j.piece_contacts_error().unwrap_or_default();
+        assert!(
+            e.starts_with("3 unplanned") && e.contains("right_link5"),
+            "{e}"
+        );
+        assert_eq!(j.all_contacts().len(), 3);
+        assert!(CellJudge::new(Vec::new()).piece_contacts_error().is_none());
     }
 
     #[test]

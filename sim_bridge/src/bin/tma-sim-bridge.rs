@@ -5,7 +5,10 @@
 //! its wall-clock receipt time), drains every pending message before each
 //! physics step, steps when the pace ([`tma_sim_bridge::bridge::Pacer`]) says
 //! so and publishes what came due; the heartbeat state follows
-//! [`SimBridge::heartbeat_state`] (`ready`, `holding: …`). See
+//! [`SimBridge::heartbeat_state`] (`ready`, `holding: …`, `waiting: …`).
+//! The model is generated at start from `--models`' cell file and the task
+//! (`--scenario`, else `--seed` and `--pieces`), and again for a task on
+//! `TMA_TASK_REQUEST` with other pieces ([`SimBridge::follow_tasks`]). See
 //! `sim_bridge/README.md` for channels, clock and safety semantics.
 
 use std::path::PathBuf;
@@ -28,15 +31,18 @@ struct Args {
     /// the physics goes while an arm moves, real time while every arm is idle
     #[arg(long, default_value = "1.0")]
     speed: Speed,
-    /// Directory with cell.toml, the URDF and the generated cell.xml
+    /// Directory with cell.toml and the URDF; the MJCF is generated from them
     #[arg(long, default_value = "models")]
     models: PathBuf,
-    /// Scenario JSON placing the pieces (else --seed)
-    #[arg(long, conflicts_with = "seed")]
+    /// Scenario JSON placing the pieces (else --seed and --pieces)
+    #[arg(long, conflicts_with_all = ["seed", "pieces"])]
     scenario: Option<PathBuf>,
     /// Seed of the generated scenario [default: 0]
     #[arg(long)]
     seed: Option<u64>,
+    /// Pieces of the generated scenario [default: 4]
+    #[arg(long)]
+    pieces: Option<usize>,
     /// Also speak drake-iiwa-driver's protocol: IIWA_STATUS every 5 ms of the
     /// bridge clock (7 joints per arm, left first), IIWA_COMMAND setpoints
     #[arg(long)]
@@ -53,12 +59,15 @@ fn run(args: Args) -> anyhow::Result<()> {
     let mut comp = Component::start(&args.common, "tma-sim-bridge")?;
     let source = match (&args.scenario, args.seed) {
         (Some(p), _) => PieceSource::File(p.clone()),
-        (None, s) => PieceSource::Seed(s.unwrap_or(bridge::setup::DEFAULT_SEED)),
+        (None, s) => PieceSource::Seed {
+            seed: s.unwrap_or(bridge::setup::DEFAULT_SEED),
+            pieces: args.pieces.unwrap_or(tma_cell::scenario::DEFAULT_PIECES),
+        },
     };
     let cell = tma_cell::Cell::load(&args.models)
         .with_context(|| format!("loading the cell from {}", args.models.display()))?;
     let scenario = bridge::setup::scenario(&cell, &source)?;
-    let (cell, sim, pieces) = bridge::build(&args.models, &scenario)?;
+    let (sim, pieces) = bridge::build_in(&cell, &scenario, None)?;
     let admission = bridge::admission(&cell, args.bridge.admission()).context(
         "admission flags (--velocity-scale, --position-margin-deg, --start-tolerance-rad, --max-*)",
     )?;
@@ -73,6 +82,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         ..BridgeOptions::default()
     };
     let mut bridge = SimBridge::new(sim, pieces, options);
+    bridge.follow_tasks(cell.clone());
     let (tx, rx) = mpsc::channel::<(String, Vec<u8>, i64)>();
     comp.lcm
         .subscribe_raw(&bridge.listen_pattern(), move |ch, data, _| {
@@ -89,8 +99,9 @@ fn run(args: Args) -> anyhow::Result<()> {
         speed = ?args.speed,
         pieces = scenario.pieces.len(),
         iiwa_driver = args.iiwa_driver,
-        "simulating {}",
-        args.models.join("cell.xml").display()
+        "simulating the cell of {} with pieces {:?}",
+        args.models.join("cell.toml").display(),
+        bridge.model_pieces()
     );
     let mut state = bridge.heartbeat_state().to_string();
     comp.set_state(&state);

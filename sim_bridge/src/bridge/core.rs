@@ -38,6 +38,11 @@
 //! waiting for a new trajectory. The e-stop outranks the lost planner. The
 //! holds are re-evaluated at every step, so silence is noticed without a
 //! message. Readiness for the heartbeat: [`SimBridge::heartbeat_state`].
+//!
+//! The model follows the task ([`SimBridge::follow_tasks`], `rebuild.rs`):
+//! a `TMA_TASK_REQUEST` whose pieces the model does not hold rebuilds it
+//! from the cell file when the arms are idle, and makes the bridge `waiting`
+//! until they are.
 
 use tma_lcmtypes::channels;
 use tma_lcmtypes::drake::LcmtIiwaCommand;
@@ -126,6 +131,8 @@ pub struct SimBridge {
     status_msg: ArmStatus,
     contacts: Vec<CellContact>,
     buf: Vec<u8>,
+    /// The cell and the task waiting for the arms, once [`SimBridge::follow_tasks`] was called.
+    follow: Option<rebuild::Follow>,
 }
 
 impl SimBridge {
@@ -173,6 +180,7 @@ impl SimBridge {
             status_msg: ArmStatus::default(),
             contacts: Vec::new(),
             buf: Vec::new(),
+            follow: None,
         };
         bridge.refresh_readiness();
         bridge
@@ -230,6 +238,8 @@ impl SimBridge {
             )
         } else if self.following_iiwa {
             readiness::holding("the arms follow IIWA_COMMAND (--iiwa-driver)")
+        } else if let Some(waiting) = self.task_waiting() {
+            waiting
         } else {
             readiness::READY.to_string()
         };
@@ -282,6 +292,9 @@ impl SimBridge {
             }
             names.push(channels::HEARTBEAT.to_string());
             names.push(channels::ESTOP.to_string());
+            if self.follow.is_some() {
+                names.push(channels::TASK_REQUEST.to_string());
+            }
         }
         if self.options.iiwa_driver {
             names.push(channels::IIWA_COMMAND.to_string());
@@ -324,6 +337,9 @@ impl SimBridge {
                 Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
             }
             return;
+        }
+        if channel == channels::TASK_REQUEST {
+            return self.on_task_request(bytes);
         }
         for k in 0..self.arms.len() {
             if channel == self.arms[k].trajectory {
@@ -478,6 +494,9 @@ impl SimBridge {
     ) -> Result<(), PhysicsError> {
         self.update_holds(utime);
         self.sim.step()?;
+        if self.task_pending() {
+            self.apply_pending();
+        }
         let now = self.sim.time();
         if self.following_iiwa
             && self
@@ -587,6 +606,10 @@ fn set_reports(reports: &mut [ArmReport], state: i8, message: &str) {
         }
     }
 }
+
+#[path = "rebuild.rs"]
+mod rebuild;
+pub use rebuild::{REBUILD_SETTLE_S, REST_SPEED};
 
 #[cfg(test)]
 #[path = "core_tests.rs"]

@@ -24,7 +24,8 @@ const BRAKE_S: f64 = 0.075;
 fn bridge_with(options: impl FnOnce(&tma_cell::Cell) -> BridgeOptions) -> SimBridge {
     let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
     let cell = tma_cell::Cell::load(&models).expect("the committed cell loads");
-    let scenario = setup::scenario(&cell, &PieceSource::Seed(0)).expect("seeded scenario");
+    let scenario =
+        setup::scenario(&cell, &PieceSource::Seed { seed: 0, pieces: 4 }).expect("seeded scenario");
     let (cell, sim, pieces) = build(&models, &scenario).expect("the cell builds");
     SimBridge::new(sim, pieces, options(&cell))
 }

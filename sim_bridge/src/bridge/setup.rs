@@ -1,4 +1,7 @@
-//! Building the bridge's cell: the generated MJCF, arms at home, pieces where a scenario puts them.
+//! Building the bridge's cell from the cell file and a task: the MJCF
+//! [`tma_cell::mjcf::generate`] writes for exactly the task's pieces,
+//! compiled in memory (no MJCF file is read), arms at home or where they
+//! stand, pieces resting at their pick poses.
 
 use std::path::{Path, PathBuf};
 
@@ -8,6 +11,7 @@ use tma_wire::admission::ConfigError;
 use tma_wire::{Admission, AdmissionConfig, JointLimits};
 
 use super::translate::BusPiece;
+use crate::mujoco::Model;
 use crate::physics::{ArmSpec, CellSim, PhysicsError, SimOptions};
 
 /// The seed of the default scenario (`--seed` not given, no `--scenario`).
@@ -18,8 +22,13 @@ pub const DEFAULT_SEED: u64 = 0;
 pub enum PieceSource {
     /// A scenario JSON file (checked against the cell).
     File(PathBuf),
-    /// `tma_cell::scenario::Scenario::random(cell, DEFAULT_PIECES, seed)`.
-    Seed(u64),
+    /// `tma_cell::scenario::Scenario::random(cell, pieces, seed)`.
+    Seed {
+        /// The generator's seed.
+        seed: u64,
+        /// How many pieces (`tma_cell::scenario::DEFAULT_PIECES` by default).
+        pieces: usize,
+    },
 }
 
 /// Why the cell could not be set up.
@@ -28,10 +37,10 @@ pub enum SetupError {
     /// The cell files (`cell.toml`, URDF) or the scenario did not load.
     #[error(transparent)]
     Cell(#[from] tma_cell::CellError),
-    /// The MJCF did not load or does not fit the cell.
+    /// The generated MJCF did not load or does not fit the cell.
     #[error("{path}: {source}")]
     Physics {
-        /// The MJCF.
+        /// Which model (the cell file and the task's size).
         path: String,
         /// Why.
         source: PhysicsError,
@@ -68,23 +77,52 @@ pub enum SetupError {
 pub fn scenario(cell: &Cell, source: &PieceSource) -> Result<Scenario, SetupError> {
     Ok(match source {
         PieceSource::File(p) => Scenario::load_checked(cell, p)?.0,
-        PieceSource::Seed(s) => Scenario::random(cell, tma_cell::scenario::DEFAULT_PIECES, *s)?,
+        PieceSource::Seed { seed, pieces } => Scenario::random(cell, *pieces, *seed)?,
     })
 }
 
-/// Loads `models/cell.toml` and `models/cell.xml`, puts both arms at their
-/// home and the pieces of `scenario` at their pick poses (resting on the
-/// table). Bus ids are 1-based in scenario order (as the global motion
-/// planner's scenarios number them); model pieces the scenario does not use
-/// stay where the model has them (their slots) with id −1.
+/// How a generated model is named in errors: its cell file and the task's size.
+fn model_name(cell: &Cell, scenario: &Scenario) -> String {
+    format!(
+        "the MJCF generated from {} for {} piece(s)",
+        cell.config.source.display(),
+        scenario.pieces.len()
+    )
+}
+
+/// The cell's MuJoCo model for `scenario` ([`tma_cell::mjcf::generate`], compiled in memory).
+pub fn model(cell: &Cell, scenario: &Scenario) -> Result<Model, SetupError> {
+    Model::from_xml_str(&tma_cell::mjcf::generate(cell, scenario)).map_err(|e| {
+        SetupError::Physics {
+            path: model_name(cell, scenario),
+            source: e.into(),
+        }
+    })
+}
+
+/// Loads `models/cell.toml` (and its URDF) and builds the cell of
+/// `scenario` in it ([`build_in`], both arms at home). The MJCF is generated
+/// from them now; no MJCF file is read.
 pub fn build(
     models: &Path,
     scenario: &Scenario,
 ) -> Result<(Cell, CellSim, Vec<BusPiece>), SetupError> {
     let cell = Cell::load(models)?;
-    let path = models.join("cell.xml");
+    let (sim, pieces) = build_in(&cell, scenario, None)?;
+    Ok((cell, sim, pieces))
+}
+
+/// The simulated cell of `cell` holding exactly the pieces of `scenario`,
+/// each resting at its pick pose, the arms at `arms_at` (joint positions per
+/// cell arm, at rest) or else at their homes. Bus ids are 1-based in
+/// scenario order (as the global motion planner's scenarios number them).
+pub fn build_in(
+    cell: &Cell,
+    scenario: &Scenario,
+    arms_at: Option<&[Vec<f64>]>,
+) -> Result<(CellSim, Vec<BusPiece>), SetupError> {
     let physics = |source| SetupError::Physics {
-        path: path.display().to_string(),
+        path: model_name(cell, scenario),
         source,
     };
     let specs: Vec<ArmSpec> = cell
@@ -92,24 +130,35 @@ pub fn build(
         .iter()
         .map(|a| ArmSpec::standard(&a.name))
         .collect();
-    let mut sim = CellSim::from_file(&path, &specs, SimOptions::default()).map_err(physics)?;
+    let mut sim =
+        CellSim::new(model(cell, scenario)?, &specs, SimOptions::default()).map_err(physics)?;
     for (k, arm) in cell.arms.iter().enumerate() {
-        sim.set_arm_joints(k, &arm.home).map_err(physics)?;
+        let q = arms_at
+            .and_then(|a| a.get(k))
+            .map_or(&arm.home[..], |q| &q[..]);
+        sim.set_arm_joints(k, q).map_err(physics)?;
     }
-    let z = cell.table_top() + 0.5 * cell.piece_size().z;
-    let mut pieces: Vec<BusPiece> = (0..sim.layout().pieces.len())
-        .map(|index| BusPiece { index, id: -1 })
-        .collect();
+    let mut pieces = Vec::with_capacity(scenario.pieces.len());
     for (i, p) in scenario.pieces.iter().enumerate() {
         let index = sim
             .layout()
             .piece_index(&format!("piece_{}", p.id))
             .ok_or_else(|| SetupError::NoPiece { id: p.id.clone() })?;
-        sim.set_piece_planar(index, p.pick.x, p.pick.y, z, p.pick.yaw)
-            .map_err(physics)?;
-        pieces[index].id = tma_wire::bus_piece_id(i);
+        pieces.push(BusPiece {
+            index,
+            id: tma_wire::bus_piece_id(i),
+        });
     }
-    Ok((cell, sim, pieces))
+    if sim.layout().pieces.len() != pieces.len() {
+        return Err(physics(PhysicsError::Structure {
+            reason: format!(
+                "{} free bodies for a task of {} pieces",
+                sim.layout().pieces.len(),
+                pieces.len()
+            ),
+        }));
+    }
+    Ok((sim, pieces))
 }
 
 /// The admission check of the cell's arms: the RAW limits of the cell's URDF

@@ -14,7 +14,7 @@ use tma_lcmtypes::tma::{
     ArmStatus, CellState, Contact, GripperCommand as GripperMsg, GripperStatus, PieceState, Pose,
 };
 
-use crate::physics::{CellContact, CellSim, ContactKind, GripperCommand};
+use crate::physics::{BodyOwner, CellContact, CellSim, ContactKind, GripperCommand};
 
 /// Why a gripper command is not executed; the text goes to `GRIPPER_STATUS.message`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -144,15 +144,35 @@ pub fn gripper_status(
 
 /// The wire kind of a classified contact; `None` for the ones `CELL_STATE`
 /// leaves out (pieces resting on the table, contacts within one arm).
-pub fn contact_kind(kind: ContactKind) -> Option<i8> {
+/// `planned`: a gripper–piece contact the task means ([`planned`]); any
+/// other contact of an arm with a piece is `KIND_ARM_PIECE`, of two pieces
+/// `KIND_PIECE_PIECE` (both unplanned).
+pub fn contact_kind(kind: ContactKind, planned: bool) -> Option<i8> {
     match kind {
         ContactKind::ArmArm => Some(Contact::KIND_ARM_ARM),
         ContactKind::ArmEnvironment => Some(Contact::KIND_ARM_ENV),
-        ContactKind::GripperPiece => Some(Contact::KIND_GRIPPER_PIECE),
+        ContactKind::GripperPiece if planned => Some(Contact::KIND_GRIPPER_PIECE),
+        ContactKind::GripperPiece | ContactKind::ArmPiece => Some(Contact::KIND_ARM_PIECE),
+        ContactKind::PiecePiece => Some(Contact::KIND_PIECE_PIECE),
         ContactKind::PieceEnvironment | ContactKind::ArmSelf => None,
-        ContactKind::ArmPiece | ContactKind::PiecePiece | ContactKind::EnvironmentEnvironment => {
-            Some(Contact::KIND_OTHER)
-        }
+        ContactKind::EnvironmentEnvironment => Some(Contact::KIND_OTHER),
+    }
+}
+
+/// Whether `c` is a planned contact: arm A's gripper (palm or fingers) and
+/// the piece A holds, or the piece in A's grasp reach that no other arm
+/// holds — the one A's close there grasps or its open there has just
+/// released ([`CellSim::in_grasp_reach`]). Anything else is unplanned.
+pub fn planned(sim: &CellSim, c: &CellContact) -> bool {
+    let (arm, piece) = match (c.owner1, c.owner2) {
+        (BodyOwner::Gripper(k), BodyOwner::Piece(i))
+        | (BodyOwner::Piece(i), BodyOwner::Gripper(k)) => (k, i),
+        _ => return false,
+    };
+    let held_by = (0..sim.layout().arms.len()).find(|&k| sim.holding(k) == Some(piece));
+    match held_by {
+        Some(k) => k == arm,
+        None => sim.in_grasp_reach(arm, piece),
     }
 }
 
@@ -166,7 +186,8 @@ pub struct BusPiece {
 }
 
 /// `CELL_STATE`: every piece's pose and holder, and the contacts other than
-/// pieces resting on the table and an arm touching itself, bodies by name.
+/// pieces resting on the table and an arm touching itself, bodies by name,
+/// contacts with pieces as planned or not ([`contact_kind`], [`planned`]).
 /// `depth_m` is MuJoCo's `-dist` (positive: penetration).
 pub fn cell_state(
     sim: &CellSim,
@@ -196,7 +217,7 @@ pub fn cell_state(
         .iter()
         .filter_map(|c| {
             Some(Contact {
-                kind: contact_kind(c.kind)?,
+                kind: contact_kind(c.kind, planned(sim, c))?,
                 body_a: sim.body_name(c.body1).to_string(),
                 body_b: sim.body_name(c.body2).to_string(),
                 depth_m: -c.dist,

@@ -40,24 +40,34 @@ fn gripper_actions_map_to_open_and_close_and_unknown_ones_are_refused() {
 }
 
 #[test]
-fn resting_pieces_and_self_contacts_stay_out_of_cell_state() {
+fn resting_pieces_and_self_contacts_stay_out_of_cell_state_and_piece_contacts_say_if_planned() {
     use tma_lcmtypes::tma::Contact;
+    for planned in [false, true] {
+        assert_eq!(
+            contact_kind(ContactKind::ArmArm, planned),
+            Some(Contact::KIND_ARM_ARM)
+        );
+        assert_eq!(
+            contact_kind(ContactKind::ArmEnvironment, planned),
+            Some(Contact::KIND_ARM_ENV)
+        );
+        assert_eq!(contact_kind(ContactKind::PieceEnvironment, planned), None);
+        assert_eq!(contact_kind(ContactKind::ArmSelf, planned), None);
+        assert_eq!(
+            contact_kind(ContactKind::ArmPiece, planned),
+            Some(Contact::KIND_ARM_PIECE)
+        );
+        assert_eq!(
+            contact_kind(ContactKind::PiecePiece, planned),
+            Some(Contact::KIND_PIECE_PIECE)
+        );
+    }
     assert_eq!(
-        contact_kind(ContactKind::ArmArm),
-        Some(Contact::KIND_ARM_ARM)
-    );
-    assert_eq!(
-        contact_kind(ContactKind::ArmEnvironment),
-        Some(Contact::KIND_ARM_ENV)
-    );
-    assert_eq!(
-        contact_kind(ContactKind::GripperPiece),
+        contact_kind(ContactKind::GripperPiece, true),
         Some(Contact::KIND_GRIPPER_PIECE)
     );
-    assert_eq!(contact_kind(ContactKind::PieceEnvironment), None);
-    assert_eq!(contact_kind(ContactKind::ArmSelf), None);
     assert_eq!(
-        contact_kind(ContactKind::ArmPiece),
-        Some(Contact::KIND_OTHER)
+        contact_kind(ContactKind::GripperPiece, false),
+        Some(Contact::KIND_ARM_PIECE)
     );
 }

@@ -88,6 +88,13 @@ impl Data {
         self.raw().time
     }
 
+    /// Sets the simulated time, seconds (a rebuilt model continues the clock
+    /// of the one it replaces).
+    pub fn set_time(&mut self, time: f64) {
+        // SAFETY: valid for the life of `self`; `&mut self` makes this the only reference.
+        unsafe { self.ptr.as_mut().time = time };
+    }
+
     /// Joint positions (`nq`).
     pub fn qpos(&self) -> &[f64] {
         // SAFETY: `qpos` holds `nq` values for the life of the data; `&self` excludes writers.

@@ -188,3 +188,53 @@ pub fn two_arms_position_servos() -> String {
     }
     xml
 }
+
+/// The workspace's `models/` (the cell file and the URDF).
+pub fn models() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
+}
+
+/// The cell of `models/cell.toml`.
+pub fn cell() -> tma_cell::Cell {
+    tma_cell::Cell::load(models()).expect("models/cell.toml")
+}
+
+/// A task of the cell file's slots, each piece lying on its own slot (picked
+/// and placed there): the four pieces of the paper's cell where a model of
+/// the slots would have them.
+pub fn slots_task(cell: &tma_cell::Cell) -> tma_cell::scenario::Scenario {
+    use tma_cell::simple_round::PlanarPose;
+    let pieces = cell
+        .config
+        .slots
+        .iter()
+        .map(|s| {
+            let at = PlanarPose {
+                x: s.x,
+                y: s.y,
+                yaw: s.yaw,
+            };
+            tma_cell::scenario::ScenarioPiece {
+                id: s.id.clone(),
+                pick: at,
+                place: at,
+            }
+        })
+        .collect();
+    tma_cell::scenario::Scenario { pieces }
+}
+
+/// The MJCF the bridge generates for `task` in `cell`, loaded with `options`
+/// (the arms at the model's zero configuration).
+pub fn generated(
+    cell: &tma_cell::Cell,
+    task: &tma_cell::scenario::Scenario,
+    options: tma_sim_bridge::physics::SimOptions,
+) -> CellSim {
+    let specs = [
+        tma_sim_bridge::physics::ArmSpec::standard("left"),
+        tma_sim_bridge::physics::ArmSpec::standard("right"),
+    ];
+    let model = tma_sim_bridge::bridge::setup::model(cell, task).expect("the generated MJCF loads");
+    CellSim::new(model, &specs, options).expect("the generated cell")
+}

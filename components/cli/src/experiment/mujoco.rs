@@ -12,7 +12,8 @@
 //!   trajectory per arm, gripper commands as the bridge clock reaches them —
 //!   followed by the GMP's [`Monitor`] (refusal, tracking error, gripper
 //!   fault; an arm has finished when it is idle after its trajectory).
-//! * The judgement: [`CellJudge`], as `tma run` judges `CELL_STATE`.
+//! * The judgement: [`CellJudge`], as `tma run` judges `CELL_STATE`: arm–arm
+//!   contacts, unplanned contacts with pieces, placements.
 //!
 //! Stepping ends [`SETTLE_S`] after every arm finished and every gripper
 //! command was sent; at the plan's start + makespan + [`MARGIN_S`] of
@@ -48,6 +49,9 @@ pub struct MujocoRun {
     pub executed_s: f64,
     /// Arm–arm contact episodes MuJoCo saw.
     pub arm_arm_contacts: usize,
+    /// Unplanned contact episodes with pieces MuJoCo saw (an arm or a
+    /// carried piece touching a piece it is not grasping; [`CellJudge::piece_contacts`]).
+    pub unplanned_piece_contacts: usize,
     /// Pieces at their place pose in the last `CELL_STATE`.
     pub pieces_placed: usize,
     /// Pieces of the task.
@@ -61,7 +65,7 @@ pub struct MujocoRun {
 /// The physics of one configuration: where the cell's files are and its scenario.
 #[derive(Clone, Copy)]
 pub struct Physics<'a> {
-    /// Folder with cell.toml, the URDF and cell.xml.
+    /// Folder with cell.toml and the URDF (the MJCF is generated from them and the scenario).
     pub models: &'a Path,
     /// The configuration's scenario (pieces at their pick poses).
     pub scenario: &'a Scenario,
@@ -82,6 +86,7 @@ impl Physics<'_> {
         MujocoRun {
             executed_s: *result.as_ref().unwrap_or(&f64::NAN),
             arm_arm_contacts: judge.as_ref().map_or(0, |j| j.contacts().len()),
+            unplanned_piece_contacts: judge.as_ref().map_or(0, |j| j.piece_contacts().len()),
             pieces_placed: placed.map_or(0, |v| v.iter().filter(|(_, ok)| *ok).count()),
             pieces_total: self.scenario.pieces.len(),
             wall_s: t.elapsed().as_secs_f64(),

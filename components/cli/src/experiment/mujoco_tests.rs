@@ -221,3 +221,20 @@ fn a_plan_that_outlasts_its_makespan_is_stopped_at_the_cap() {
     );
     assert!(m.executed_s.is_nan(), "{m:?}");
 }
+
+/// The sequential plan of the test configuration in MuJoCo: every piece
+/// placed, no arm–arm and no unplanned piece contact (the grasps' gripper
+/// contacts are planned). A piece moved into an arm's path would count.
+#[test]
+fn a_sequential_plan_has_no_unplanned_contact_with_a_piece() {
+    let (planned, scenario) = sequential_plan();
+    let m = Physics {
+        models: &models(),
+        scenario: &scenario,
+    }
+    .execute(&planned.plan);
+    assert_eq!(m.error, None, "{m:?}");
+    assert_eq!(m.pieces_placed, m.pieces_total, "{m:?}");
+    assert_eq!(m.arm_arm_contacts, 0, "{m:?}");
+    assert_eq!(m.unplanned_piece_contacts, 0, "{m:?}");
+}

@@ -4,7 +4,9 @@
 //! it started.
 //!
 //! A peer that dies or falls silent, a task that does not finish in time and
-//! Ctrl-C all end the run with a [`Report`] saying so, never a hang.
+//! Ctrl-C all end the run with a [`Report`] saying so, never a hang. With the
+//! sim bridge a task the GMP reports done fails when MuJoCo has a piece off
+//! its place pose or saw an unplanned contact with a piece.
 
 use crate::cell_ready::{alive, blockers, Beats, HEARTBEAT_SILENCE};
 use crate::launch::{Launch, LaunchError, ProcessSpec};
@@ -54,8 +56,10 @@ pub enum RunError {
     Launch(#[from] LaunchError),
 }
 
-/// Rewrites the sim bridge's `--speed`/`--seed`/`--scenario` (a bridge is
-/// recognised by its binary `tma-sim-bridge`), so its pieces are the task's;
+/// Rewrites the sim bridge's `--speed`/`--seed`/`--pieces`/`--scenario` (a
+/// bridge is recognised by its binary `tma-sim-bridge`), so the model it
+/// generates at start holds the task's pieces (it would rebuild for the task
+/// anyway, but then a stale start is never seen);
 /// gives every process `--log warn` unless its arguments set `--log`.
 pub fn prepare(mut specs: Vec<ProcessSpec>, speed: &str, scenario_file: &Path) -> Vec<ProcessSpec> {
     for s in specs.iter_mut() {
@@ -63,7 +67,7 @@ pub fn prepare(mut specs: Vec<ProcessSpec>, speed: &str, scenario_file: &Path) -
             .file_name()
             .is_some_and(|n| n == "tma-sim-bridge");
         if is_sim {
-            for flag in ["--speed", "--seed", "--scenario"] {
+            for flag in ["--speed", "--seed", "--pieces", "--scenario"] {
                 remove_flag(&mut s.args, flag);
             }
             s.args.extend([
@@ -187,10 +191,14 @@ pub fn run(
             config.ready.join(", ")
         ));
     }
-    if let Some(c) = watch.cell_state() {
-        if let Err(e) = watch.check_start(c) {
-            return end("failed", e, &watch);
-        }
+    // A bridge whose model holds other pieces rebuilds it for the task when
+    // it receives it (idle) or says `waiting` (busy): the start is checked
+    // again on every CELL_STATE until it holds, and must before done.
+    let mut start_error = watch.cell_state().and_then(|c| watch.check_start(c).err());
+    if let Some(e) = &start_error {
+        progress(&format!(
+            "the sim bridge's model is not the task's yet (it rebuilds for the task): {e}"
+        ));
     }
     progress(&format!(
         "every process is up ({}); sending task {}",
@@ -206,6 +214,9 @@ pub fn run(
         let t = sent.elapsed().as_secs_f64();
         let mut lines = Vec::new();
         for c in ib.cell.try_iter() {
+            if start_error.is_some() {
+                start_error = watch.check_start(&c.msg).err();
+            }
             lines.extend(watch.on_cell_state(&c.msg));
         }
         for s in ib.sequence.try_iter() {
@@ -229,12 +240,23 @@ pub fn run(
             Some(Outcome::Done) => {
                 let at = *done_at.get_or_insert_with(Instant::now);
                 if !config.sim || at.elapsed() >= SETTLE {
+                    if let Some(e) = start_error.take() {
+                        return end(
+                            "failed",
+                            format!("the sim bridge never held the task's pieces: {e}"),
+                            &watch,
+                        );
+                    }
                     let r = watch.report("done", None, started.elapsed().as_secs_f64());
                     if config.sim && r.pieces_placed < r.pieces_total {
                         let e = format!(
                             "the global motion planner reported done, but in MuJoCo piece(s) {:?} are not at their place pose",
                             r.pieces_not_placed
                         );
+                        return end("failed", e, &watch);
+                    }
+                    if let Some(e) = watch.piece_contacts_error().filter(|_| config.sim) {
+                        let e = format!("the global motion planner reported done, but {e}");
                         return end("failed", e, &watch);
                     }
                     return Ok(r);
@@ -331,7 +353,9 @@ mod tests {
             spec(
                 "sim",
                 "tma-sim-bridge",
-                &["--speed", "1.0", "--seed=4", "--models", "m"],
+                &[
+                    "--speed", "1.0", "--seed=4", "--pieces", "8", "--models", "m",
+                ],
             ),
             spec(
                 "mp",

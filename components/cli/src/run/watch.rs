@@ -1,8 +1,8 @@
 //! What `tma run` sees of one task on the bus: the task planner's and the
 //! global motion planner's `TMA_TASK_STATUS`, CR-BILP's candidates and
 //! verdicts (`TMA_SEQUENCE` / `TMA_SEQUENCE_FEEDBACK`), and MuJoCo's view in
-//! `CELL_STATE` (arm–arm contacts, where the pieces are), judged by
-//! [`CellJudge`].
+//! `CELL_STATE` (arm–arm contacts, unplanned contacts with pieces, where the
+//! pieces are), judged by [`CellJudge`].
 //!
 //! [`Watch`] is fed decoded messages and answers with progress lines; it does
 //! no I/O, so its rules are unit-tested. [`Watch::report`] turns what it saw
@@ -192,7 +192,13 @@ impl Watch {
         Some(format!("CR-BILP iteration {}: {verdict}", f.iteration))
     }
 
-    /// A `CELL_STATE` from the sim bridge: arm–arm contacts start or end.
+    /// Why the run fails although the GMP may say done: the unplanned
+    /// contacts with pieces MuJoCo saw ([`CellJudge::piece_contacts_error`]).
+    pub fn piece_contacts_error(&self) -> Option<String> {
+        self.judge.piece_contacts_error()
+    }
+
+    /// A `CELL_STATE` from the sim bridge: arm–arm or unplanned piece contacts start.
     pub fn on_cell_state(&mut self, c: &CellState) -> Option<String> {
         self.judge.on_cell_state(c)
     }
@@ -251,7 +257,8 @@ impl Watch {
                 .zip(self.exec_sim_end)
                 .map(|(a, b)| b - a),
             arm_arm_contacts: self.judge.contacts().len(),
-            contacts: self.judge.contacts().to_vec(),
+            // Arm–arm episodes, then the unplanned piece contacts (each names its kind).
+            contacts: self.judge.all_contacts(),
             pieces_placed: placed
                 .as_ref()
                 .map_or(0, |v| v.iter().filter(|(_, ok)| *ok).count()),

@@ -309,3 +309,37 @@ fn a_failed_status_carries_its_error() {
         "the task planner's failure is not the GMP's report"
     );
 }
+
+#[test]
+fn unplanned_piece_contacts_are_in_the_report_beside_arm_arm_ones_planned_ones_are_not() {
+    let mut w = watch();
+    let p = || {
+        vec![
+            piece(1, 0.1, 0.5, 0.8, 0.5, ""),
+            piece(2, 0.2, 0.5, 0.8, 0.5, ""),
+        ]
+    };
+    // A planned gripper contact (the `cell` helper's default) is no episode.
+    w.on_cell_state(&cell(1.0, p(), false));
+    assert!(w.piece_contacts_error().is_none());
+    let mut c = cell(1.02, p(), true);
+    c.contacts.push(Contact {
+        kind: Contact::KIND_PIECE_PIECE,
+        body_a: "piece_p1".into(),
+        body_b: "piece_p2".into(),
+        depth_m: 0.001,
+        position: [0.0; 3],
+    });
+    c.num_contacts = c.contacts.len() as i32;
+    let line = w.on_cell_state(&c).unwrap_or_default();
+    assert!(
+        line.contains("arm–arm") && line.contains("piece_piece"),
+        "{line}"
+    );
+    let r = w.report("done", None, 1.0);
+    assert_eq!(r.arm_arm_contacts, 1);
+    let kinds: Vec<_> = r.contacts.iter().map(|e| e.kind).collect();
+    assert_eq!(kinds, ["arm_arm", "piece_piece"]);
+    let e = w.piece_contacts_error().unwrap_or_default();
+    assert!(e.contains("piece_p1") && e.contains("1 unplanned"), "{e}");
+}

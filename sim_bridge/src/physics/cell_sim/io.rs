@@ -163,4 +163,55 @@ impl CellSim {
         }
         Ok((n, speed))
     }
+
+    /// Sets the simulated time, s (non-finite values are refused): a model
+    /// rebuilt for a new task continues the bridge clock of the old one.
+    pub fn set_time(&mut self, time: f64) -> Result<(), PhysicsError> {
+        if !time.is_finite() {
+            return Err(PhysicsError::Malformed {
+                reason: format!("time {time}"),
+            });
+        }
+        self.data.set_time(time);
+        Ok(())
+    }
+
+    /// Whether `piece` lies within grasp reach of `arm` ([`super::SimOptions::grasp_radius_m`]
+    /// of its TCP site, else of the gripper body of its weld): the piece a
+    /// close there grasps or an open there has just released. Positions of
+    /// the last step's kinematics; false for an unknown arm or piece.
+    pub fn in_grasp_reach(&self, arm: usize, piece: usize) -> bool {
+        let (Some(l), Some(p)) = (self.layout.arms.get(arm), self.layout.pieces.get(piece)) else {
+            return false;
+        };
+        let g = match (l.tcp_site, l.grasp_welds.iter().find(|w| w.0 == piece)) {
+            (Some(site), _) => self.data.site_xpos(site),
+            (None, Some(&(_, _, body))) => self.data.xpos(body),
+            (None, None) => return false,
+        };
+        match (g, self.data.xpos(p.body)) {
+            (Ok(g), Ok(c)) => {
+                let d =
+                    ((g[0] - c[0]).powi(2) + (g[1] - c[1]).powi(2) + (g[2] - c[2]).powi(2)).sqrt();
+                d <= self.options.grasp_radius_m
+            }
+            _ => false,
+        }
+    }
+
+    /// Whether every arm is at rest now: no trajectory started or waiting to
+    /// start and unfinished, no braking stop under way, no piece held, every
+    /// joint slower than `speed` (rad/s or m/s).
+    pub fn at_rest(&self, speed: f64) -> bool {
+        (0..self.arms.len()).all(|k| {
+            let moving = self.progress(k).is_some_and(|p| !p.finished)
+                || self.braking_until(k).is_some()
+                || self.holding(k).is_some();
+            let slow = self.layout.arms[k]
+                .dofs
+                .iter()
+                .all(|&d| self.data.qvel().get(d).is_some_and(|v| v.abs() < speed));
+            !moving && slow
+        })
+    }
 }
