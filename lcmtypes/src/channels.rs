@@ -188,6 +188,7 @@ mod tests {
             "tma.node_reach_t",
             "tma.arm_sequence_t",
             "tma.motion_segment_t",
+            "tma.obstacle_t",
             "tma.execution_step_t",
             "tma.piece_state_t",
             "tma.contact_t",

@@ -89,6 +89,8 @@ fn both_planners_answer_estimates_and_plans_on_the_bus() {
             target: p.clone(),
             target_q: [0.0; 7],
             carrying: kind == MotionSegment::KIND_TO_PLACE,
+            num_obstacles: 0,
+            obstacles: vec![],
         };
         // Start anywhere clear: segment 0 goes home, segments 1 and 2 are the arcs H → P, P → D.
         let start_q = [0.2, 0.3, 0.0, -1.4, 0.0, 1.2, 0.0];

@@ -27,6 +27,49 @@ pub struct Obstacle {
     pub radius: f64,
 }
 
+/// A lower bound on the distance from `capsule` to a box (given by the world →
+/// box transform and its half extents): the largest, over the six face planes,
+/// of the capsule's smallest signed distance to the plane. Exact for a capsule
+/// above a table top, inside its outline — the common case.
+pub fn face_bound(inv: &Frame, half: &Vector3<f64>, capsule: &Capsule) -> f64 {
+    let (a, b) = (inv.point(&capsule.a), inv.point(&capsule.b));
+    let mut best = f64::NEG_INFINITY;
+    for i in 0..3 {
+        best = best.max((a[i] - half[i]).min(b[i] - half[i]));
+        best = best.max((-a[i] - half[i]).min(-b[i] - half[i]));
+    }
+    best - capsule.radius
+}
+
+/// Exact distance from a capsule to an obstacle (parry), m; 0 when they overlap.
+pub fn capsule_box_distance(c: &Capsule, o: &Obstacle) -> f64 {
+    let shape = PCapsule::new(to_vector(&c.a), to_vector(&c.b), c.radius);
+    parry3d_f64::query::distance(&Pose::IDENTITY, &shape, &o.pose, &o.shape)
+        .map(|d| d.distance)
+        .unwrap_or(0.0)
+}
+
+/// Exact distance from a box (centre `pose`, half extents `half`) to an
+/// obstacle (parry), m; 0 when they overlap.
+pub fn box_box_distance(pose: &Frame, half: &Vector3<f64>, o: &Obstacle) -> f64 {
+    parry3d_f64::query::distance(&to_pose(pose), &Cuboid::new(to_vector(half)), &o.pose, &o.shape)
+        .map(|d| d.distance)
+        .unwrap_or(0.0)
+}
+
+impl Obstacle {
+    /// A box named `name` at `pose` (its centre) with half extents `half`.
+    pub fn new(name: &str, pose: &Frame, half: &Vector3<f64>) -> Obstacle {
+        Obstacle {
+            name: name.to_string(),
+            shape: Cuboid::new(to_vector(half)),
+            pose: to_pose(pose),
+            center: pose.p,
+            radius: half.norm(),
+        }
+    }
+}
+
 /// The nearest obstacle to a set of capsules.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnvironmentDistance {
@@ -68,13 +111,7 @@ impl Environment {
     }
 
     fn obstacle(b: &BoxObstacle) -> Obstacle {
-        Obstacle {
-            name: b.name.clone(),
-            shape: Cuboid::new(to_vector(&b.half)),
-            pose: to_pose(&b.pose),
-            center: b.pose.p,
-            radius: b.half.norm(),
-        }
+        Obstacle::new(&b.name, &b.pose, &b.half)
     }
 
     /// Smallest distance from any of `capsules` to any obstacle, or `None` when
@@ -89,10 +126,7 @@ impl Environment {
                 if best.as_ref().is_some_and(|b| lower >= b.distance) {
                     continue;
                 }
-                let shape = PCapsule::new(to_vector(&c.a), to_vector(&c.b), c.radius);
-                let d = parry3d_f64::query::distance(&Pose::IDENTITY, &shape, &o.pose, &o.shape)
-                    .map(|d| d.distance)
-                    .unwrap_or(0.0);
+                let d = capsule_box_distance(c, o);
                 if best.as_ref().is_none_or(|b| d < b.distance) {
                     best = Some(EnvironmentDistance {
                         distance: d,
@@ -100,6 +134,29 @@ impl Environment {
                         obstacle: o.name.clone(),
                     });
                 }
+            }
+        }
+        best
+    }
+
+    /// Smallest distance from a box (centre `pose`, half extents `half`) to
+    /// any obstacle, exact (parry), or `None` when there is nothing to measure.
+    /// The carried piece is measured as its box against other pieces.
+    pub fn box_distance(&self, pose: &Frame, half: &Vector3<f64>) -> Option<EnvironmentDistance> {
+        let reach = half.norm();
+        let mut best: Option<EnvironmentDistance> = None;
+        for o in &self.obstacles {
+            let lower = (pose.p - o.center).norm() - reach - o.radius;
+            if best.as_ref().is_some_and(|b| lower >= b.distance) {
+                continue;
+            }
+            let d = box_box_distance(pose, half, o);
+            if best.as_ref().is_none_or(|b| d < b.distance) {
+                best = Some(EnvironmentDistance {
+                    distance: d,
+                    capsule: 0,
+                    obstacle: o.name.clone(),
+                });
             }
         }
         best

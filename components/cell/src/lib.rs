@@ -21,7 +21,10 @@
 //!   [`Arm::shapes`] + [`collision::arm_arm_distance`] / [`collision::arm_arm_clear`].
 //! * Task planner / CLI: [`scenario::Scenario`] (`random`, `load`, `check` →
 //!   which arms can handle each piece).
-//! * Simulation bridge: [`mjcf::generate`] (`models/cell.xml`) and its naming table.
+//! * Pieces as obstacles: [`TablePiece`], [`table_pieces::Scene`] (what a
+//!   motion keeps clear of), [`Cell::check_trajectory_pieces`] (a plan against
+//!   the pieces lying on the table, with windows of time).
+//! * Simulation bridge: [`mjcf::generate`] (the model of a cell and a task) and its naming table.
 //! * Benchmarks: [`benches`] (`fk`, `ik`, `arm_arm_distance`,
 //!   `arm_arm_distance_shapes`, `trajectory_pair_check`).
 //!
@@ -48,16 +51,19 @@ pub mod mjcf;
 pub mod reach;
 pub mod scenario;
 pub mod simple_round;
+pub mod table_pieces;
 mod toml_reader;
 pub mod trajectory;
 pub mod trajectory_pair;
+pub mod trajectory_pieces;
 
 pub use arm_model::{ArmModel, FrameId, JointVector, DOF};
 pub use benches::benches;
 pub use cell::{top_down, Arm, Cell};
-pub use config::{CellConfig, PickArea, Slot};
+pub use config::{CellConfig, PickArea, PlaceArea, Slot};
 pub use environment::Environment;
-pub use error::{CellError, Result};
+pub use error::{CellError, ProblemKind, Result, TaskProblem};
 pub use fk::ArmFrames;
 pub use frame::Frame;
 pub use geometry::Capsule;
+pub use table_pieces::TablePiece;

@@ -89,7 +89,7 @@ impl PairReport {
 }
 
 /// Upper bound on point speeds (m/s) of one arm, per time bucket of width `bucket`.
-fn speed_buckets(m: &ArmMotion, bucket: f64, buckets: usize) -> Vec<f64> {
+pub(crate) fn speed_buckets(m: &ArmMotion, bucket: f64, buckets: usize) -> Vec<f64> {
     let piece_r = m.piece.local_capsule().1.norm() + m.piece.local_capsule().2;
     let radii = m.arm.model.motion_radii(piece_r);
     let bounds = m.trajectory.segment_speed_bounds();

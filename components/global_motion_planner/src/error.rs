@@ -82,6 +82,23 @@ pub enum GmpError {
         /// Distance, m.
         distance_m: f64,
     },
+    /// The verified plan brings an arm (or the piece it carries) within the
+    /// environment margin of a piece lying on the table.
+    #[error("{strategy}: the merged plan brings arm {arm}'s {link} to piece {piece} at {time_s:.3} s ({distance_m:.4} m)")]
+    PlanHitsPiece {
+        /// The strategy's name.
+        strategy: &'static str,
+        /// The arm.
+        arm: String,
+        /// Its link (URDF name or `carried_piece`).
+        link: String,
+        /// The piece's id.
+        piece: i32,
+        /// Time into the plan, s.
+        time_s: f64,
+        /// Distance, m.
+        distance_m: f64,
+    },
 }
 
 /// Result alias of the crate.

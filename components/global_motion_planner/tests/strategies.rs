@@ -160,7 +160,12 @@ fn every_strategy_is_collision_free_under_a_dense_recheck_and_keeps_the_order() 
                         );
                         out.push((k, Some(p.makespan_s())));
                     }
-                    Err(GmpError::Blocked { .. }) => out.push((k, None)),
+                    // A pick next to a piece already placed (or a place next to
+                    // one not yet picked): the reference planner cannot go
+                    // around it, the final check refuses the plan.
+                    Err(GmpError::Blocked { .. } | GmpError::PlanHitsPiece { .. }) => {
+                        out.push((k, None))
+                    }
                     Err(e) => panic!("{what}: {e}"),
                 }
             }
@@ -180,7 +185,8 @@ fn every_strategy_is_collision_free_under_a_dense_recheck_and_keeps_the_order() 
             "{}: {planned}/{n} planned ({colliding} tasks collide simultaneously)",
             s.name()
         );
-        // Only `Blocked` may fail (the waiting arm in the way even parked); it must stay rare.
+        // Only `Blocked` (the waiting arm in the way even parked) and `PlanHitsPiece`
+        // may fail; they must stay rare.
         assert!(
             planned * 100 >= n * 70,
             "{}: only {planned}/{n} planned",

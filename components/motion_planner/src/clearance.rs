@@ -1,6 +1,7 @@
 //! Collision checking of configurations and joint-space paths against the
 //! environment (table, fixtures; by the cell's `safety.environment_margin_m`)
-//! and the arm itself.
+//! and the arm itself, and against a motion's [`Scene`]: the pieces lying on
+//! the table and the piece the gripper carries.
 //!
 //! A straight joint segment is certified by *conservative advancement*: a joint
 //! step `Δq` moves a point of capsule `c` by at most `Σ_k |Δq_k|·R_kc`, where
@@ -16,9 +17,11 @@
 
 use crate::error::{PlanError, Result};
 use nalgebra::Vector3;
-use tma_cell::arm_shapes::ArmShapes;
+use tma_cell::arm_shapes::{ArmShapes, CarriedPiece};
 use tma_cell::distance_capsule_capsule::capsule_capsule_distance;
-use tma_cell::{Arm, ArmModel, Cell, Frame, JointVector, DOF};
+use tma_cell::environment::face_bound;
+pub use tma_cell::table_pieces::Scene;
+use tma_cell::{Arm, ArmModel, Cell, Environment, Frame, JointVector, DOF};
 
 /// Smallest step along a segment, as a fraction of it.
 const MIN_STEP: f64 = 1e-4;
@@ -50,21 +53,43 @@ fn capsule_radii(model: &ArmModel) -> Vec<JointVector> {
         .collect()
 }
 
+/// Chain bounds of the carried piece: distance from joint k's axis to any
+/// point of its capsule (it rides on the TCP).
+fn carried_radii(model: &ArmModel, piece: &CarriedPiece) -> JointVector {
+    let (a, b, r) = piece.local_capsule();
+    let chain = model.flange.p.norm() + model.tool.p.norm();
+    std::array::from_fn(|j| {
+        let links: f64 = (j + 1..DOF).map(|f| model.joints[f].origin.p.norm()).sum();
+        links + chain + a.norm().max(b.norm()) + r
+    })
+}
+
 /// Checks one arm's configurations and segments in one cell.
 #[derive(Clone, Debug)]
 pub struct Checker<'a> {
     cell: &'a Cell,
     arm: &'a Arm,
     radii: Vec<JointVector>,
-    /// Every obstacle box as (world → box frame, half extents), for [`face_bound`].
+    /// Every static box (table first, then fixtures) as (world → box frame,
+    /// half extents), for [`face_bound`].
     boxes: Vec<(Frame, Vector3<f64>)>,
+    /// The scene's pieces: boxes for [`face_bound`] and shapes for exact distances.
+    piece_boxes: Vec<(Frame, Vector3<f64>)>,
+    pieces: Environment,
+    /// The carried piece, its chain radii, and the fixtures it is checked against.
+    carried: Option<(CarriedPiece, JointVector, Environment)>,
     /// Per self pair: the capsules and the joints that move one relative to the other.
     pairs: Vec<(usize, usize, [bool; DOF])>,
 }
 
 impl<'a> Checker<'a> {
-    /// A checker for `arm` in `cell`.
+    /// A checker for `arm` in `cell` (table, fixtures, itself).
     pub fn new(cell: &'a Cell, arm: &'a Arm) -> Self {
+        Self::with_scene(cell, arm, &Scene::default())
+    }
+
+    /// A checker for `arm` in `cell` that also keeps clear of `scene`.
+    pub fn with_scene(cell: &'a Cell, arm: &'a Arm, scene: &Scene) -> Self {
         let caps = &arm.model.capsules;
         let pairs = arm
             .self_pairs
@@ -81,11 +106,27 @@ impl<'a> Checker<'a> {
             .chain(&cell.config.fixtures)
             .map(|b| (b.pose.inverse(), b.half))
             .collect();
+        let half = cell.piece_size() * 0.5;
+        let piece_boxes = scene
+            .pieces
+            .iter()
+            .map(|t| (t.frame.inverse(), half))
+            .collect();
+        let carried = scene.carrying.then(|| {
+            let piece = cell.carried_piece();
+            let fixtures = Environment {
+                obstacles: cell.environment.obstacles.iter().skip(1).cloned().collect(),
+            };
+            (piece, carried_radii(&arm.model, &piece), fixtures)
+        });
         Checker {
             cell,
             arm,
             radii: capsule_radii(&arm.model),
             boxes,
+            piece_boxes,
+            pieces: cell.pieces_environment(&scene.pieces),
+            carried,
             pairs,
         }
     }
@@ -100,7 +141,7 @@ impl<'a> Checker<'a> {
     /// Clearance at `q` and the largest fraction of the joint step `delta` that
     /// cannot make contact.
     fn safe_step(&self, q: &JointVector, delta: &JointVector) -> Result<(f64, f64)> {
-        let s = self.arm.shapes(q, None);
+        let s = self.arm.shapes(q, self.carried.as_ref().map(|c| &c.0));
         let mut clear = f64::INFINITY;
         let mut step = f64::INFINITY;
         let rate = |r: &JointVector, mask: &[bool; DOF]| -> f64 {
@@ -109,25 +150,52 @@ impl<'a> Checker<'a> {
                 .map(|k| delta[k].abs() * r[k])
                 .sum()
         };
-        for c in 0..s.len.min(self.radii.len()) {
-            if s.frames[c].0 == 0 {
+        let margin = self.cell.config.environment_margin;
+        let piece_margin = self.cell.piece_margin();
+        for c in 0..s.len {
+            let carried = match &self.carried {
+                Some(k) if s.carrying && c + 1 == s.len => Some(k),
+                _ => None,
+            };
+            if carried.is_none() && (c >= self.radii.len() || s.frames[c].0 == 0) {
                 continue; // the base sits on the table
             }
-            let margin = self.cell.config.environment_margin;
-            // A cheap lower bound first; the exact (parry) distance only when it is not enough.
-            let bound = self
-                .boxes
-                .iter()
-                .map(|(inv, half)| face_bound(inv, half, &s.capsules[c]))
-                .fold(f64::INFINITY, f64::min);
-            let gap = if bound > margin {
-                bound - margin
+            // The carried piece is lowered onto the table: fixtures and pieces only.
+            let statics = if carried.is_some() {
+                &self.boxes[1..]
             } else {
-                let Some(d) = self
-                    .cell
-                    .environment
-                    .distance(std::slice::from_ref(&s.capsules[c]))
-                else {
+                &self.boxes[..]
+            };
+            // Per kind of obstacle, with its own margin.
+            let one = std::slice::from_ref(&s.capsules[c]);
+            let kinds = [
+                (
+                    statics,
+                    margin,
+                    carried.map_or(&self.cell.environment, |k| &k.2),
+                ),
+                (&self.piece_boxes[..], piece_margin, &self.pieces),
+            ];
+            let mut gap = f64::INFINITY;
+            for (k, (boxes, margin, exact)) in kinds.into_iter().enumerate() {
+                // A cheap lower bound first (for the carried piece its capsule's,
+                // which holds the box); the exact (parry) distance only when it is
+                // not enough. The carried piece against pieces as its box: its
+                // capsule covers the corners and reaches 3.5 cm below it.
+                let bound = boxes
+                    .iter()
+                    .map(|(inv, half)| face_bound(inv, half, &s.capsules[c]))
+                    .fold(f64::INFINITY, f64::min);
+                if bound > margin {
+                    gap = gap.min(bound - margin);
+                    continue;
+                }
+                let d = if k == 1 && carried.is_some() {
+                    exact.box_distance(&self.arm.fk_tcp(q), &(self.cell.piece_size() * 0.5))
+                } else {
+                    exact.distance(one)
+                };
+                let Some(d) = d else {
                     continue;
                 };
                 if d.distance <= margin {
@@ -137,10 +205,17 @@ impl<'a> Checker<'a> {
                         distance_m: d.distance,
                     });
                 }
-                d.distance - margin
-            };
+                gap = gap.min(d.distance - margin);
+            }
+            if !gap.is_finite() {
+                continue;
+            }
             clear = clear.min(gap);
-            let v = rate(&self.radii[c], &[true; DOF]);
+            let radii = match carried {
+                Some(k) => &k.1,
+                None => &self.radii[c],
+            };
+            let v = rate(radii, &[true; DOF]);
             if v > 0.0 {
                 step = step.min(gap / v);
             }
@@ -185,20 +260,6 @@ impl<'a> Checker<'a> {
         }
         path.windows(2).try_for_each(|w| self.segment(&w[0], &w[1]))
     }
-}
-
-/// A lower bound on the distance from `capsule` to a box (given by the world →
-/// box transform and its half extents): the largest, over the six face planes,
-/// of the capsule's smallest signed distance to the plane. Exact for a capsule
-/// above a table top, inside its outline — the common case.
-fn face_bound(inv: &Frame, half: &Vector3<f64>, capsule: &tma_cell::Capsule) -> f64 {
-    let (a, b) = (inv.point(&capsule.a), inv.point(&capsule.b));
-    let mut best = f64::NEG_INFINITY;
-    for i in 0..3 {
-        best = best.max((a[i] - half[i]).min(b[i] - half[i]));
-        best = best.max((-a[i] - half[i]).min(-b[i] - half[i]));
-    }
-    best - capsule.radius
 }
 
 fn self_contact(s: &ArmShapes, arm: &Arm, i: usize, j: usize, d: f64) -> PlanError {

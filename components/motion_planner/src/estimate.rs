@@ -27,6 +27,7 @@
 //! longer than straight lines, so mixing the two would steer BILP towards the
 //! arcs it cannot make. [`ArcEstimate::distance_m`] is the TCP path length.
 
+use crate::clearance::Scene;
 use crate::error::{PlanError, Result};
 use crate::planner::{MotionPlanner, NodeMotion, NodeSpec};
 use std::sync::Arc;
@@ -87,7 +88,8 @@ impl MotionPlanner {
 
     /// The estimate of `from → to` for two computed nodes.
     pub fn arc(&mut self, from: &NodeMotion, to: &NodeMotion) -> Result<ArcEstimate> {
-        let (transfer, transfer_m) = self.transfer(&from.approach_q, &to.approach_q)?;
+        let (transfer, transfer_m) =
+            self.transfer(&from.approach_q, &to.approach_q, &Scene::default())?;
         // Same legs, same order as MotionPlanner::plan_one: lift, transfer, descend, dwell.
         let mut t = 0.0;
         t += from.descend.end_time();

@@ -33,6 +33,8 @@ pub mod service;
 pub mod time_param;
 
 #[cfg(test)]
+mod scene_tests;
+#[cfg(test)]
 mod test_cell;
 #[cfg(test)]
 mod tests;

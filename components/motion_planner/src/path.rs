@@ -8,7 +8,7 @@
 //! configurations and played backwards for the other direction, so `a → b` and
 //! `b → a` take exactly the same time.
 
-use crate::clearance::Checker;
+use crate::clearance::{Checker, Scene};
 use crate::config::PlannerConfig;
 use crate::error::Result;
 use crate::rrt::rrt_connect;
@@ -32,16 +32,17 @@ pub struct Transfer {
     pub sampled: bool,
 }
 
-/// Plans the transfer `from → to` for `arm`.
+/// Plans the transfer `from → to` for `arm`, clear of `scene`.
 pub fn plan_transfer(
     cell: &Cell,
     arm: &Arm,
     from: &JointVector,
     to: &JointVector,
+    scene: &Scene,
     limits: &Limits,
     cfg: &PlannerConfig,
 ) -> Result<Transfer> {
-    let checker = Checker::new(cell, arm);
+    let checker = Checker::with_scene(cell, arm, scene);
     let (waypoints, sampled) = match checker.segment(from, to) {
         Ok(()) => (vec![*from, *to], false),
         Err(direct) => {
@@ -96,7 +97,8 @@ mod tests {
             rrt_time_limit_s: 5.0,
             ..PlannerConfig::from_cell(c)
         };
-        let direct = plan_transfer(c, arm, &a, &b, &l, &cfg).map_err(|e| e.to_string());
+        let direct =
+            plan_transfer(c, arm, &a, &b, &Scene::default(), &l, &cfg).map_err(|e| e.to_string());
         assert!(
             matches!(&direct, Ok(t) if !t.sampled && t.waypoints.len() == 2),
             "{direct:?}"
@@ -106,6 +108,7 @@ mod tests {
             &cell_with_post().arms[0],
             &a,
             &b,
+            &Scene::default(),
             &l,
             &cfg,
         )

@@ -19,7 +19,7 @@
 //! The estimate of `u → v` ([`crate::estimate`]) is made of exactly the same
 //! legs, so it equals the planned duration bit for bit.
 
-use crate::clearance::Checker;
+use crate::clearance::{Checker, Scene};
 use crate::config::PlannerConfig;
 use crate::diff_ik::straight_line;
 use crate::error::{PlanError, Result};
@@ -69,6 +69,8 @@ pub struct NodeMotion {
     pub grasp_q: JointVector,
     /// Approach → grasp, from t = 0 (home: a zero-length hold).
     pub descend: JointTrajectory,
+    /// The descend's joint path (checked against each motion's pieces).
+    pub descend_path: Vec<JointVector>,
     /// Length of the descend, m.
     pub descend_length_m: f64,
     /// Dwell at the grasp, s.
@@ -111,7 +113,7 @@ pub struct MotionPlanner {
     limits: Limits,
     nodes: HashMap<PoseKey, Result<Arc<NodeMotion>>>,
     by_grasp: HashMap<QKey, Arc<NodeMotion>>,
-    transfers: HashMap<(QKey, QKey), Result<Arc<Transfer>>>,
+    transfers: HashMap<(QKey, QKey, Vec<u64>), Result<Arc<Transfer>>>,
 }
 
 impl MotionPlanner {
@@ -186,17 +188,18 @@ impl MotionPlanner {
         made
     }
 
-    /// The transfer `from → to` (cached per unordered pair).
+    /// The transfer `from → to` clear of `scene` (cached per unordered pair and scene).
     pub fn transfer(
         &mut self,
         from: &JointVector,
         to: &JointVector,
+        scene: &Scene,
     ) -> Result<(JointTrajectory, f64)> {
         let (ka, kb) = (qkey(from), qkey(to));
         let (key, forward) = if ka <= kb {
-            ((ka, kb), true)
+            ((ka, kb, scene.key()), true)
         } else {
-            ((kb, ka), false)
+            ((kb, ka, scene.key()), false)
         };
         let t = match self.transfers.get(&key) {
             Some(t) => t.clone(),
@@ -211,6 +214,7 @@ impl MotionPlanner {
                     &cell.arms[self.arm],
                     a,
                     b,
+                    scene,
                     &self.limits,
                     &self.config,
                 )
@@ -230,14 +234,22 @@ impl MotionPlanner {
     /// How a segment starting at `start` leaves it: the lift of the node whose
     /// grasp `start` is, a fresh lift when `start` looks like a grasp (TCP
     /// pointing down, lower than the approach height above the grasp height),
-    /// or nothing. Returns the lift (from t = 0) and where it ends.
-    pub fn departure(&mut self, start: &JointVector) -> Result<(JointTrajectory, JointVector)> {
-        if let Some(n) = self.by_grasp.get(&qkey(start)) {
-            return Ok((n.lift(), n.approach_q));
-        }
+    /// or nothing. Returns the lift (from t = 0) and where it ends, clear of
+    /// `scene` (the open fingers clear the piece just placed).
+    pub fn departure(
+        &mut self,
+        start: &JointVector,
+        scene: &Scene,
+    ) -> Result<(JointTrajectory, JointVector)> {
         let cell = self.cell.clone();
         let arm = &cell.arms[self.arm];
         let tcp = arm.fk_tcp(start);
+        if let Some(n) = self.by_grasp.get(&qkey(start)) {
+            if !scene.is_empty() {
+                Checker::with_scene(&cell, arm, scene).polyline(&n.descend_path)?;
+            }
+            return Ok((n.lift(), n.approach_q));
+        }
         let grasp_z = cell.table_top() + 0.5 * cell.piece_size().z;
         let height = cell.config.approach_height;
         let pointing_down = tcp.z_axis().dot(&-nalgebra::Vector3::z()) > 0.02f64.cos();
@@ -247,18 +259,30 @@ impl MotionPlanner {
         let mut to = tcp.p;
         to.z += height;
         let path = straight_line(arm, start, &to, &tcp.r, "lift", &self.config)?;
-        Checker::new(&cell, arm).polyline(&path)?;
+        Checker::with_scene(&cell, arm, scene).polyline(&path)?;
         let traj = along_path(&path, &self.limits)?;
         let end = traj.end();
         Ok((traj, end))
     }
 
-    /// Plans `motions` one after the other from `start`: one trajectory per
-    /// motion, each from t = 0, each starting where the previous one ended.
+    /// Plans `motions` one after the other from `start` with no pieces on
+    /// the table ([`MotionPlanner::plan_in`] with empty scenes).
     pub fn plan(
         &mut self,
         start: &JointVector,
         motions: &[Motion],
+    ) -> Result<Vec<JointTrajectory>> {
+        let scened: Vec<(Motion, Scene)> = motions.iter().map(|m| (*m, Scene::default())).collect();
+        self.plan_in(start, &scened)
+    }
+
+    /// Plans `motions` one after the other from `start`, each clear of its
+    /// scene: one trajectory per motion, each from t = 0, each starting where
+    /// the previous one ended.
+    pub fn plan_in(
+        &mut self,
+        start: &JointVector,
+        motions: &[(Motion, Scene)],
     ) -> Result<Vec<JointTrajectory>> {
         let arm = self.arm().clone();
         if let Err(e) = arm.model.check_limits(start) {
@@ -269,19 +293,33 @@ impl MotionPlanner {
         }
         let mut q = *start;
         let mut out = Vec::with_capacity(motions.len());
-        for (index, m) in motions.iter().enumerate() {
-            let traj = self.plan_one(&q, m).map_err(|e| PlanError::Segment {
-                index,
-                error: Box::new(e),
-            })?;
+        for (index, (m, scene)) in motions.iter().enumerate() {
+            let traj = self
+                .plan_one_in(&q, m, scene)
+                .map_err(|e| PlanError::Segment {
+                    index,
+                    error: Box::new(e),
+                })?;
             q = traj.end();
             out.push(traj);
         }
         Ok(out)
     }
 
-    /// One motion from `start` (see the module docs for what it contains).
+    /// One motion from `start` with no pieces on the table.
     pub fn plan_one(&mut self, start: &JointVector, motion: &Motion) -> Result<JointTrajectory> {
+        self.plan_one_in(start, motion, &Scene::default())
+    }
+
+    /// One motion from `start` clear of `scene` (see the module docs for what
+    /// it contains), the piece a pick goes to included: the open fingers
+    /// descend around it clear of it.
+    pub fn plan_one_in(
+        &mut self,
+        start: &JointVector,
+        motion: &Motion,
+        scene: &Scene,
+    ) -> Result<JointTrajectory> {
         let node = match motion {
             Motion::ToPick(pose) => Some(self.node(&NodeSpec {
                 kind: NodeKind::Pick,
@@ -310,8 +348,12 @@ impl MotionPlanner {
             (None, Motion::ToJoints(q)) => *q,
             (None, _) => *start,
         };
-        let (lift, from) = self.departure(start)?;
-        let (transfer, _) = self.transfer(&from, &target)?;
+        let (lift, from) = self.departure(start, scene)?;
+        let (transfer, _) = self.transfer(&from, &target, scene)?;
+        if let Some(n) = node.as_ref().filter(|_| !scene.is_empty()) {
+            let cell = self.cell.clone();
+            Checker::with_scene(&cell, &cell.arms[self.arm], scene).polyline(&n.descend_path)?;
+        }
         let mut traj = JointTrajectory::hold(*start, 0.0)
             .then(&lift)
             .then(&transfer);
@@ -342,6 +384,7 @@ fn compute_node(
                 approach_q: arm.home,
                 grasp_q: arm.home,
                 descend: JointTrajectory::hold(arm.home, 0.0),
+                descend_path: vec![arm.home],
                 descend_length_m: 0.0,
                 dwell_s: 0.0,
             });
@@ -371,9 +414,9 @@ fn compute_node(
     for (grasp, approach_q) in candidates {
         let descended = straight_line(arm, &approach_q, &grasp.p, &grasp.r, "descend", cfg)
             .and_then(|path| checker.polyline(&path).map(|()| path))
-            .and_then(|path| along_path(&path, limits));
+            .and_then(|path| along_path(&path, limits).map(|t| (t, path)));
         match descended {
-            Ok(descend) => {
+            Ok((descend, descend_path)) => {
                 let dwell_s = if spec.kind == NodeKind::Pick {
                     cfg.grasp_dwell_s
                 } else {
@@ -386,6 +429,7 @@ fn compute_node(
                     grasp_q: descend.end(),
                     descend_length_m: cell.config.approach_height,
                     descend,
+                    descend_path,
                     dwell_s,
                 });
             }

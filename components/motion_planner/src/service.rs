@@ -17,6 +17,7 @@
 //! Trajectories are sent with `trajectory_id = 0` and `start_utime = 0`: the
 //! global motion planner assigns both when it dispatches them.
 
+use crate::clearance::Scene;
 use crate::error::PlanError;
 use crate::planner::{Motion, MotionPlanner, NodeKind, NodeSpec};
 use std::collections::HashSet;
@@ -26,12 +27,14 @@ use tma_cell::{JointVector, DOF};
 use tma_lcmtypes::channels::ARMS;
 use tma_lcmtypes::tma;
 use tma_wire::convert::{frame_from_pose, trajectory_to_msg};
-use tma_wire::motion::motion_from_segment;
+use tma_wire::motion::{motion_from_segment, scene_from_segment};
 
 /// Most nodes accepted in one estimate request.
 pub const MAX_NODES: usize = 256;
 /// Most segments accepted in one plan request.
 pub const MAX_SEGMENTS: usize = 256;
+/// Most obstacles one segment may list.
+pub const MAX_OBSTACLES: usize = 256;
 
 /// One arm's planner behind its messages.
 #[derive(Clone, Debug)]
@@ -181,7 +184,10 @@ impl Service {
         reply
     }
 
-    fn motions(&self, req: &tma::PlanRequest) -> Result<(JointVector, Vec<Motion>), PlanError> {
+    fn motions(
+        &self,
+        req: &tma::PlanRequest,
+    ) -> Result<(JointVector, Vec<(Motion, Scene)>), PlanError> {
         self.check_arm(&req.arm)?;
         if req.num_segments < 0 || req.num_segments as usize != req.segments.len() {
             return Err(invalid(
@@ -203,7 +209,13 @@ impl Service {
             if let Motion::ToJoints(q) = &motion {
                 joints(q, &format!("{field}.target_q"), &self.planner)?;
             }
-            out.push(motion);
+            if s.obstacles.len() > MAX_OBSTACLES {
+                return Err(invalid(
+                    format!("{field}.num_obstacles"),
+                    format!("{} (at most {MAX_OBSTACLES})", s.obstacles.len()),
+                ));
+            }
+            out.push((motion, scene_from_segment(s, &field)?));
         }
         Ok((start, out))
     }
@@ -219,7 +231,7 @@ impl Service {
         };
         match self
             .motions(req)
-            .and_then(|(start, motions)| self.planner.plan(&start, &motions))
+            .and_then(|(start, motions)| self.planner.plan_in(&start, &motions))
         {
             Err(e) => reply.error = e.to_string(),
             Ok(trajs) => {

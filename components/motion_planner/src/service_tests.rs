@@ -141,6 +141,8 @@ fn segment(kind: i8, target: &Frame) -> tma::MotionSegment {
         target: pose_from_frame(target),
         target_q: [0.0; 7],
         carrying: false,
+        num_obstacles: 0,
+        obstacles: vec![],
     }
 }
 

@@ -4,6 +4,7 @@
 //! `motion_segment_t`.
 
 use std::sync::{Arc, Mutex};
+use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::{Arm, Cell, JointVector};
 use tma_global_motion_planner::{motion_for, ArmPlanner, GmpError, Goal, Result};
@@ -42,7 +43,13 @@ impl MpPlanner {
 }
 
 impl ArmPlanner for MpPlanner {
-    fn plan(&self, arm: &Arm, from: &JointVector, goal: &Goal) -> Result<JointTrajectory> {
+    fn plan(
+        &self,
+        arm: &Arm,
+        from: &JointVector,
+        goal: &Goal,
+        scene: &Scene,
+    ) -> Result<JointTrajectory> {
         let fail = |reason: String| GmpError::Planning {
             arm: arm.name.clone(),
             motion: goal.describe(),
@@ -56,7 +63,7 @@ impl ArmPlanner for MpPlanner {
             .lock()
             .map_err(|_| fail("the planner's lock is poisoned".into()))?;
         planner
-            .plan_one(from, &motion_for(&self.cell, goal))
+            .plan_one_in(from, &motion_for(&self.cell, goal), scene)
             .map_err(|e| fail(e.to_string()))
     }
 }

@@ -10,8 +10,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use tma_bus::runtime::now_utime;
 use tma_bus::Lcm;
+use tma_cell::table_pieces::Scene;
 use tma_global_motion_planner::execution::dispatch::{Dispatch, Dwells};
 use tma_global_motion_planner::node::messages::execution_plan;
+use tma_global_motion_planner::plan::table::TablePlan;
 use tma_global_motion_planner::scenario::random_sequence;
 use tma_global_motion_planner::{
     plan_rounds, plan_sequence, BusPlanner, PieceTask, Strategy, StrategyOptions,
@@ -32,7 +34,9 @@ fn real_planner_plans_every_round_of_a_random_task_from_rest_to_rest() {
     assert_eq!(rounds.rounds.len(), task.rounds());
     for arm in &cell.arms {
         let q = arm.home;
-        let t = planner.plan(arm, &q, &Goal::Home).unwrap();
+        let t = planner
+            .plan(arm, &q, &Goal::Home, &Scene::default())
+            .unwrap();
         let near =
             |a: JointVector, b: JointVector| a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-9);
         assert!(near(t.start(), q) && near(t.end(), q));
@@ -81,17 +85,28 @@ fn bus_plans_equal_in_process_plans_and_errors_name_the_arm() {
     let task = random_sequence(&c, 4, 7).expect("a random task");
     let left = &c.arms[0];
     let piece: PieceTask = task.per_arm[0][0];
-    let to_pick = bus.plan(left, &left.home, &Goal::Pick(&piece));
+    // The other pieces as obstacles: they go over the bus too.
+    let table = TablePlan::new(&c, &task);
+    let scene = table.round_scene(0, 0, 0, false);
+    assert!(!scene.pieces.is_empty());
+    let to_pick = bus.plan(left, &left.home, &Goal::Pick(&piece), &scene);
     let to_pick = to_pick.unwrap_or_else(|e| panic!("{e}"));
     // The same motion as in process, up to the rounding of the pose's quaternion on the wire.
-    let here = local.plan(left, &left.home, &Goal::Pick(&piece)).unwrap();
+    let here = local
+        .plan(left, &left.home, &Goal::Pick(&piece), &scene)
+        .unwrap();
     assert_eq!(to_pick.samples().len(), here.samples().len());
     for (a, b) in to_pick.samples().iter().zip(here.samples()) {
         assert!((a.t - b.t).abs() < 1e-9);
         assert!(a.q.iter().zip(&b.q).all(|(x, y)| (x - y).abs() < 1e-9));
     }
     let to_place = bus
-        .plan(left, &to_pick.end(), &Goal::Place(&piece))
+        .plan(
+            left,
+            &to_pick.end(),
+            &Goal::Place(&piece),
+            &table.round_scene(0, 0, 0, true),
+        )
         .unwrap();
     assert_eq!(to_place.start(), to_pick.end());
 
@@ -99,7 +114,7 @@ fn bus_plans_equal_in_process_plans_and_errors_name_the_arm() {
     let mut far = piece;
     far.pick.x += 10.0;
     let e = bus
-        .plan(left, &left.home, &Goal::Pick(&far))
+        .plan(left, &left.home, &Goal::Pick(&far), &scene)
         .unwrap_err()
         .to_string();
     assert!(
@@ -110,7 +125,7 @@ fn bus_plans_equal_in_process_plans_and_errors_name_the_arm() {
     // No planner for the right arm: a timeout naming it.
     let right = &c.arms[1];
     let e = bus
-        .plan(right, &right.home, &Goal::Home)
+        .plan(right, &right.home, &Goal::Home, &Scene::default())
         .unwrap_err()
         .to_string();
     assert!(

@@ -9,6 +9,7 @@
 //! handed over as the TP's own input record ([`tp_collision`]).
 
 use std::collections::HashMap;
+use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::Cell;
 use tma_global_motion_planner::{
@@ -77,20 +78,22 @@ pub fn task_sequence(
 /// the end of the motion from home to it.
 pub fn problem(cell: &Cell, planner: &dyn ArmPlanner, pieces: &[PieceTask]) -> Problem {
     let p = pieces.len();
+    // Estimates ignore the pieces on the table (the order is not known yet).
+    let none = Scene::default();
     let arms = cell
         .arms
         .iter()
         .map(|arm| {
             let to_pick: Vec<Option<JointTrajectory>> = pieces
                 .iter()
-                .map(|x| planner.plan(arm, &arm.home, &Goal::Pick(x)).ok())
+                .map(|x| planner.plan(arm, &arm.home, &Goal::Pick(x), &none).ok())
                 .collect();
             let to_place: Vec<Option<JointTrajectory>> = pieces
                 .iter()
                 .zip(&to_pick)
                 .map(|(x, t)| {
                     t.as_ref()
-                        .and_then(|t| planner.plan(arm, &t.end(), &Goal::Place(x)).ok())
+                        .and_then(|t| planner.plan(arm, &t.end(), &Goal::Place(x), &none).ok())
                 })
                 .collect();
             let time = |t: Option<JointTrajectory>| t.map_or(f64::NAN, |t| t.duration());
@@ -99,10 +102,11 @@ pub fn problem(cell: &Cell, planner: &dyn ArmPlanner, pieces: &[PieceTask]) -> P
                 Arc::HomeToPick(i) => time(to_pick[i].clone()),
                 Arc::PickToPlace(i) => time(to_place[i].clone()),
                 Arc::PlaceToPick(i, j) => time(
-                    placed(i).and_then(|q| planner.plan(arm, &q, &Goal::Pick(&pieces[j])).ok()),
+                    placed(i)
+                        .and_then(|q| planner.plan(arm, &q, &Goal::Pick(&pieces[j]), &none).ok()),
                 ),
                 Arc::PlaceToHome(i) => {
-                    time(placed(i).and_then(|q| planner.plan(arm, &q, &Goal::Home).ok()))
+                    time(placed(i).and_then(|q| planner.plan(arm, &q, &Goal::Home, &none).ok()))
                 }
                 Arc::Idle => 0.0,
             });

@@ -21,19 +21,21 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 use tma_bus::runtime::now_utime;
 use tma_bus::{BusError, Lcm, Received};
+use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::{Arm, Cell, JointVector};
 use tma_lcmtypes::{channels, tma};
 use tma_wire::convert::trajectory_from_msg;
 use tma_wire::motion::motion_segment;
 
-/// The plan request for one motion of `arm` from `from` to `goal`.
+/// The plan request for one motion of `arm` from `from` to `goal` in `scene`.
 pub fn plan_request(
     cell: &Cell,
     arm: &str,
     request_id: i64,
     from: &JointVector,
     goal: &Goal,
+    scene: &Scene,
 ) -> tma::PlanRequest {
     let piece_id = match goal {
         Goal::Pick(p) | Goal::Place(p) => p.id as i32,
@@ -45,7 +47,7 @@ pub fn plan_request(
         arm: arm.to_string(),
         start_q: *from,
         num_segments: 1,
-        segments: vec![motion_segment(&motion_for(cell, goal), piece_id)],
+        segments: vec![motion_segment(&motion_for(cell, goal), piece_id, scene)],
     }
 }
 
@@ -118,6 +120,7 @@ impl<'c> BusPlanner<'c> {
         arm: &Arm,
         from: &JointVector,
         goal: &Goal,
+        scene: &Scene,
     ) -> std::result::Result<JointTrajectory, String> {
         let mut link = self
             .link
@@ -125,7 +128,7 @@ impl<'c> BusPlanner<'c> {
             .map_err(|_| "the bus planner's lock is poisoned".to_string())?;
         link.next_id += 1;
         let id = link.next_id;
-        let req = plan_request(self.cell, &arm.name, id, from, goal);
+        let req = plan_request(self.cell, &arm.name, id, from, goal, scene);
         link.lcm
             .publish(&channels::plan_request(&arm.name), &req)
             .map_err(|e| format!("plan request {id} not sent: {e}"))?;
@@ -155,8 +158,14 @@ impl<'c> BusPlanner<'c> {
 }
 
 impl ArmPlanner for BusPlanner<'_> {
-    fn plan(&self, arm: &Arm, from: &JointVector, goal: &Goal) -> Result<JointTrajectory> {
-        self.ask(arm, from, goal)
+    fn plan(
+        &self,
+        arm: &Arm,
+        from: &JointVector,
+        goal: &Goal,
+        scene: &Scene,
+    ) -> Result<JointTrajectory> {
+        self.ask(arm, from, goal, scene)
             .map_err(|reason| GmpError::Planning {
                 arm: arm.name.clone(),
                 motion: goal.describe(),

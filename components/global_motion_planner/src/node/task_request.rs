@@ -12,6 +12,8 @@ use crate::strategy::safe_point::SafePointSearch;
 use crate::strategy::Strategy;
 use crate::task::{PieceId, PieceTask, TaskSequence};
 use std::collections::{HashMap, HashSet};
+use tma_cell::error::ProblemKind;
+use tma_cell::scenario::{Scenario, ScenarioPiece};
 use tma_cell::simple_round::PlanarPose;
 use tma_cell::Cell;
 use tma_lcmtypes::tma;
@@ -96,6 +98,51 @@ fn size_mismatch(count: i32, len: usize, what: &str) -> Option<String> {
     (count < 0 || count as usize != len).then(|| format!("{count} but {len} {what}"))
 }
 
+/// Every problem of the task's layout at once ([`Scenario::problems`]:
+/// overlaps at pick or place, a place on another piece's pick, a pose off
+/// the table or beyond ±10 m), so nothing moves; an unreachable piece is the
+/// planners' to report (BILP plans such tasks to show it).
+fn check_layout(
+    cell: &Cell,
+    req: &tma::TaskRequest,
+    pieces: &HashMap<PieceId, PieceTask>,
+) -> Result<(), String> {
+    let scenario = Scenario {
+        pieces: req
+            .pieces
+            .iter()
+            .filter_map(|p| {
+                let t = pieces.get(&(p.id as PieceId))?;
+                let id = if p.name.is_empty() {
+                    p.id.to_string()
+                } else {
+                    p.name.clone()
+                };
+                Some(ScenarioPiece {
+                    id,
+                    pick: t.pick,
+                    place: t.place,
+                })
+            })
+            .collect(),
+    };
+    let (problems, _) = scenario.problems(cell);
+    let bad: Vec<String> = problems
+        .iter()
+        .filter(|p| p.kind != ProblemKind::Unreachable)
+        .map(ToString::to_string)
+        .collect();
+    if bad.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} problem(s), nothing was planned or moved: {}",
+            bad.len(),
+            bad.join("; ")
+        ))
+    }
+}
+
 /// Validates a task request (see the module docs).
 pub fn parse_task(cell: &Cell, req: &tma::TaskRequest) -> Result<TaskSpec, InputError> {
     let err = |field: String, reason: String| InputError {
@@ -136,6 +183,7 @@ pub fn parse_task(cell: &Cell, req: &tma::TaskRequest) -> Result<TaskSpec, Input
             ));
         }
     }
+    check_layout(cell, req, &pieces).map_err(|reason| err("pieces".into(), reason))?;
     let strategy = match req.strategy {
         tma::TaskRequest::STRATEGY_SEQUENTIAL => Strategy::Sequential,
         tma::TaskRequest::STRATEGY_HYBRID => Strategy::Hybrid,

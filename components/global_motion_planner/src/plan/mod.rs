@@ -10,12 +10,14 @@
 //! * [`rounds`]: the motion of each arm in each round, as the motion
 //!   planner plans it ([`rounds::plan_rounds`]) — what verification checks
 //!   and the strategies start from.
+//! * [`table`]: which pieces lie on the table during a motion.
 //! * [`timeline`]: one arm's timed segments, gripper events and waits.
 //! * [`motion`]: what a segment and a gripper do ([`motion::Motion`],
 //!   [`motion::GripperAction`]).
 
 pub mod motion;
 pub mod rounds;
+pub mod table;
 pub mod timeline;
 
 use crate::error::{GmpError, Result};
@@ -74,6 +76,9 @@ pub struct PlanCheck {
     pub guarantee_m: f64,
     /// States evaluated.
     pub steps: usize,
+    /// Closest approach of an arm or carried piece to a piece lying on the
+    /// table, m (`None`: no piece lay near enough to measure).
+    pub piece_closest_m: Option<f64>,
 }
 
 /// A timed, verified plan of both arms.
@@ -97,7 +102,8 @@ impl ExecutionPlan {
         self.arms[0].end_s().max(self.arms[1].end_s())
     }
 
-    /// Builds and verifies a plan (the pair check over the joined timelines).
+    /// Builds and verifies a plan: the pair check over the joined timelines,
+    /// then both arms against the pieces lying on the table ([`crate::verify::pieces`]).
     pub fn verified(
         cell: &Cell,
         strategy: Strategy,
@@ -151,10 +157,21 @@ impl ExecutionPlan {
                 distance_m: c.distance,
             });
         }
+        let pieces = crate::verify::pieces::check_pieces(cell, &arms).map_err(|(arm, c)| {
+            GmpError::PlanHitsPiece {
+                strategy: strategy.name(),
+                arm,
+                link: c.link,
+                piece: c.piece,
+                time_s: c.time,
+                distance_m: c.distance,
+            }
+        })?;
         let check = PlanCheck {
             closest_m: rep.closest.distance,
             guarantee_m: rep.guarantee,
             steps: rep.steps,
+            piece_closest_m: pieces.map(|c| c.distance),
         };
         Ok(Self {
             strategy,

@@ -9,19 +9,25 @@
 
 use crate::error::{GmpError, Result};
 use crate::plan::motion::{GripperAction, Motion};
+use crate::plan::table::TablePlan;
 use crate::planner::{ArmPlanner, Goal};
 use crate::task::{PieceId, PieceTask, TaskSequence};
+use std::sync::Arc;
+use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::trajectory_pair::ArmMotion;
 use tma_cell::{Arm, Cell, JointVector};
 
-/// One planned segment: what it does and its trajectory from t = 0.
+/// One planned segment: what it does, its trajectory from t = 0, and the
+/// pieces on the table it was planned clear of.
 #[derive(Clone, Debug)]
 pub struct PlannedSegment {
     /// What it does.
     pub motion: Motion,
     /// The trajectory, from t = 0, at rest at both ends.
     pub trajectory: JointTrajectory,
+    /// The scene it was planned in ([`TablePlan::scene`]).
+    pub scene: Scene,
 }
 
 /// One arm's part of one round.
@@ -151,11 +157,12 @@ impl RoundMotion {
         let mut q = from;
         let mut segments = Vec::with_capacity(self.segments.len());
         for (g, s) in self.goals().iter().zip(&self.segments) {
-            let t = planner.plan(arm, &q, g)?;
+            let t = planner.plan(arm, &q, g, &s.scene)?;
             q = t.end();
             segments.push(PlannedSegment {
                 motion: s.motion.clone(),
                 trajectory: t,
+                scene: s.scene.clone(),
             });
         }
         Ok(RoundMotion::from_segments(
@@ -169,6 +176,8 @@ impl RoundMotion {
 pub struct RoundPlan {
     /// Cell indices of the two arms, in sequence order.
     pub arms: [usize; 2],
+    /// Where the pieces lie, for motions the strategies add.
+    pub table: Arc<TablePlan>,
     /// `rounds[r][j]`: arm `arms[j]` in round r.
     pub rounds: Vec<[RoundMotion; 2]>,
 }
@@ -189,12 +198,14 @@ pub(crate) fn two_arms(cell: &Cell, seq: &TaskSequence) -> Result<[usize; 2]> {
     Ok([0, 1])
 }
 
-/// Plans one arm's full list of round motions.
+/// Plans one arm's full list of round motions, each clear of the pieces
+/// `table` says lie on the table then.
 pub fn plan_arm_rounds(
     arm: &Arm,
     pieces: &[PieceTask],
     rounds: usize,
     planner: &dyn ArmPlanner,
+    table: &TablePlan,
 ) -> Result<Vec<RoundMotion>> {
     let mut q = arm.home;
     let mut out = Vec::with_capacity(rounds);
@@ -205,25 +216,40 @@ pub fn plan_arm_rounds(
         };
         let start = q;
         let mut segs = Vec::with_capacity(3);
-        let to_pick = planner.plan(arm, &q, &Goal::Pick(p))?;
-        q = to_pick.end();
-        segs.push(PlannedSegment {
-            motion: Motion::ToPick { piece: p.id },
-            trajectory: to_pick,
-        });
-        let to_place = planner.plan(arm, &q, &Goal::Place(p))?;
-        q = to_place.end();
-        segs.push(PlannedSegment {
-            motion: Motion::ToPlace { piece: p.id },
-            trajectory: to_place,
-        });
+        let plan = |q: &JointVector, goal: Goal, motion: Motion, scene: Scene| {
+            planner
+                .plan(arm, q, &goal, &scene)
+                .map(|trajectory| PlannedSegment {
+                    motion,
+                    trajectory,
+                    scene,
+                })
+        };
+        let to_pick = plan(
+            &q,
+            Goal::Pick(p),
+            Motion::ToPick { piece: p.id },
+            table.round_scene(arm.index, r, r, false),
+        )?;
+        q = to_pick.trajectory.end();
+        segs.push(to_pick);
+        let to_place = plan(
+            &q,
+            Goal::Place(p),
+            Motion::ToPlace { piece: p.id },
+            table.round_scene(arm.index, r, r, true),
+        )?;
+        q = to_place.trajectory.end();
+        segs.push(to_place);
         if r + 1 == pieces.len() {
-            let home = planner.plan(arm, &q, &Goal::Home)?;
-            q = home.end();
-            segs.push(PlannedSegment {
-                motion: Motion::ToHome,
-                trajectory: home,
-            });
+            let home = plan(
+                &q,
+                Goal::Home,
+                Motion::ToHome,
+                table.round_scene(arm.index, r, r + 1, false),
+            )?;
+            q = home.trajectory.end();
+            segs.push(home);
         }
         out.push(RoundMotion::from_segments(arm.index, Some(*p), start, segs));
     }
@@ -234,10 +260,12 @@ pub fn plan_arm_rounds(
 pub fn plan_rounds(cell: &Cell, seq: &TaskSequence, planner: &dyn ArmPlanner) -> Result<RoundPlan> {
     let arms = two_arms(cell, seq)?;
     let n = seq.rounds();
-    let a = plan_arm_rounds(&cell.arms[arms[0]], &seq.per_arm[0], n, planner)?;
-    let b = plan_arm_rounds(&cell.arms[arms[1]], &seq.per_arm[1], n, planner)?;
+    let table = TablePlan::new(cell, seq);
+    let a = plan_arm_rounds(&cell.arms[arms[0]], &seq.per_arm[0], n, planner, &table)?;
+    let b = plan_arm_rounds(&cell.arms[arms[1]], &seq.per_arm[1], n, planner, &table)?;
     Ok(RoundPlan {
         arms,
+        table,
         rounds: a.into_iter().zip(b).map(|(x, y)| [x, y]).collect(),
     })
 }

@@ -8,8 +8,11 @@
 
 use crate::plan::motion::{GripperAction, Motion};
 use crate::plan::rounds::{PlannedSegment, RoundMotion};
+use crate::plan::table::{TablePlan, Where};
 use crate::task::PieceId;
 use serde::Serialize;
+use std::sync::Arc;
+use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::{Arm, JointVector};
 
@@ -55,18 +58,54 @@ pub struct ArmTimeline {
     pub segments: Vec<PlanSegment>,
     /// Gripper events in time order.
     pub gripper: Vec<GripperEvent>,
+    /// Where the task's pieces lie ([`ArmTimeline::scene`]).
+    pub table: Arc<TablePlan>,
 }
 
 impl ArmTimeline {
-    /// An empty timeline at the arm's home.
-    pub fn new(arm: &Arm) -> Self {
+    /// An empty timeline at the arm's home, in a task whose pieces lie as `table` says.
+    pub fn new(arm: &Arm, table: &Arc<TablePlan>) -> Self {
         Self {
             arm: arm.name.clone(),
             index: arm.index,
             start: arm.home,
             segments: Vec::new(),
             gripper: Vec::new(),
+            table: table.clone(),
         }
+    }
+
+    /// The scene of a motion added at the end: this arm's pieces placed and
+    /// held so far (from its gripper events); the other arm's (timeline
+    /// `other`) placed by now at their place, not picked by now at their pick,
+    /// the rest left out.
+    pub fn scene(&self, other: &ArmTimeline) -> Scene {
+        let now = self.end_s();
+        let count = |a: GripperAction| self.gripper.iter().filter(|e| e.action == a).count();
+        let (closed, opened) = (count(GripperAction::Close), count(GripperAction::Open));
+        let theirs = self
+            .table
+            .per_arm
+            .get(other.index)
+            .cloned()
+            .unwrap_or_default();
+        let when = |i: usize, action: GripperAction| {
+            let id = theirs.get(i).map(|p| p.id);
+            other
+                .gripper
+                .iter()
+                .find(|e| Some(e.piece) == id && e.action == action)
+                .map_or(f64::INFINITY, |e| e.time_s)
+        };
+        self.table.scene(self.index, opened, closed > opened, |i| {
+            if when(i, GripperAction::Open) <= now {
+                Where::Place
+            } else if when(i, GripperAction::Close) > now {
+                Where::Pick
+            } else {
+                Where::Unsure
+            }
+        })
     }
 
     /// When the last segment ends, s.

@@ -9,14 +9,15 @@ use crate::planner::{ArmPlanner, Goal};
 use crate::task::PieceId;
 use std::collections::HashMap;
 use std::sync::Mutex;
+use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::{Arm, JointVector};
 
-/// Key of a planned motion: arm, start configuration (bit-exact), goal.
-type MotionKey = (usize, [u64; 7], u8, PieceId, [u64; 7]);
+/// Key of a planned motion: arm, start configuration (bit-exact), goal, scene.
+type MotionKey = (usize, [u64; 7], u8, PieceId, [u64; 7], Vec<u64>);
 
 /// Remembers every motion an [`ArmPlanner`] planned (same arm, same start
-/// configuration bit for bit, same goal → same trajectory).
+/// configuration bit for bit, same goal, same scene → same trajectory).
 pub struct CachedPlanner<'p> {
     inner: &'p dyn ArmPlanner,
     cache: Mutex<HashMap<MotionKey, JointTrajectory>>,
@@ -47,18 +48,24 @@ fn bits(q: &JointVector) -> [u64; 7] {
 }
 
 impl ArmPlanner for CachedPlanner<'_> {
-    fn plan(&self, arm: &Arm, from: &JointVector, goal: &Goal) -> Result<JointTrajectory> {
+    fn plan(
+        &self,
+        arm: &Arm,
+        from: &JointVector,
+        goal: &Goal,
+        scene: &Scene,
+    ) -> Result<JointTrajectory> {
         let (kind, piece, target) = match goal {
             Goal::Pick(p) => (0, p.id, [0; 7]),
             Goal::Place(p) => (1, p.id, [0; 7]),
             Goal::Home => (2, 0, [0; 7]),
             Goal::Joints(q) => (3, 0, bits(q)),
         };
-        let key = (arm.index, bits(from), kind, piece, target);
+        let key = (arm.index, bits(from), kind, piece, target, scene.key());
         if let Some(t) = self.cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
             return Ok(t);
         }
-        let t = self.inner.plan(arm, from, goal)?;
+        let t = self.inner.plan(arm, from, goal, scene)?;
         if let Ok(mut c) = self.cache.lock() {
             c.insert(key, t.clone());
         }

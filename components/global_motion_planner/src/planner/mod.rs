@@ -21,6 +21,7 @@ pub mod simple;
 
 use crate::error::Result;
 use crate::task::PieceTask;
+use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::{Arm, Cell, JointVector};
 use tma_wire::motion::Motion;
@@ -53,8 +54,15 @@ impl Goal<'_> {
 /// A per-arm motion planner as the GMP uses it.
 pub trait ArmPlanner {
     /// A trajectory of `arm` from rest at `from` to rest at `goal`, starting
-    /// at t = 0. It must start exactly at `from` and end exactly at the goal.
-    fn plan(&self, arm: &Arm, from: &JointVector, goal: &Goal) -> Result<JointTrajectory>;
+    /// at t = 0, clear of `scene` (the pieces on the table; whether the arm
+    /// carries one). It must start exactly at `from` and end exactly at the goal.
+    fn plan(
+        &self,
+        arm: &Arm,
+        from: &JointVector,
+        goal: &Goal,
+        scene: &Scene,
+    ) -> Result<JointTrajectory>;
 }
 
 /// The motion planner's motion for `goal`: a piece's pick or place is the

@@ -4,13 +4,17 @@
 
 use crate::error::{GmpError, Result};
 use crate::planner::{ArmPlanner, Goal};
+use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::{Arm, Cell, JointVector};
 
-/// Reference planner: IK waypoints (lift from a grasp, above the target,
-/// the target) joined by the cell's rest-to-rest cubics at the cell's
+/// Steps of a straight descend or lift.
+const VERTICAL_STEPS: usize = 4;
+
+/// Reference planner: IK waypoints (lift straight up from a grasp, above the
+/// target, straight down to the target) joined by the cell's rest-to-rest cubics at the cell's
 /// velocity and acceleration scalings. Checks no obstacles between waypoints
-/// (the real motion planner does).
+/// and ignores the scene's pieces (the real motion planner does not).
 #[derive(Clone, Copy, Debug)]
 pub struct SimplePlanner<'c> {
     /// The cell.
@@ -31,20 +35,45 @@ impl<'c> SimplePlanner<'c> {
         }
     }
 
-    /// The waypoint above `from` when `from` is lower than the approach height
-    /// (at a grasp), so the arm lifts straight up before travelling.
-    fn lift(&self, arm: &Arm, from: &JointVector, goal: &Goal) -> Result<Option<JointVector>> {
+    /// The waypoints straight above `from` up to the approach height when
+    /// `from` is lower (at a grasp), so the arm lifts straight up before travelling.
+    fn lift(&self, arm: &Arm, from: &JointVector, goal: &Goal) -> Result<Vec<JointVector>> {
         let c = self.cell;
         let tcp = arm.fk_tcp(from);
         let above = c.table_top() + c.config.approach_height + 0.5 * c.piece_size().z;
         if tcp.p.z >= above - 1e-3 {
-            return Ok(None);
+            return Ok(Vec::new());
         }
         let mut up = tcp;
         up.p.z = above;
-        c.reach(arm, &up, from)
-            .map(|s| Some(s.q))
-            .map_err(|e| Self::fail(arm, goal, e))
+        self.vertical(arm, &tcp, &up, from, goal)
+    }
+
+    /// IK waypoints from `from` (reached at `seed`) to `to` along the straight
+    /// line, [`VERTICAL_STEPS`] of them, `to` last: joint cubics between
+    /// them keep the fingers within a millimetre of the line, as the motion
+    /// planner's Cartesian descend does, so they clear the piece they go around.
+    fn vertical(
+        &self,
+        arm: &Arm,
+        from: &tma_cell::Frame,
+        to: &tma_cell::Frame,
+        seed: &JointVector,
+        goal: &Goal,
+    ) -> Result<Vec<JointVector>> {
+        let mut q = *seed;
+        let mut out = Vec::with_capacity(VERTICAL_STEPS);
+        for k in 1..=VERTICAL_STEPS {
+            let mut f = *to;
+            f.p = from.p + (to.p - from.p) * (k as f64 / VERTICAL_STEPS as f64);
+            q = self
+                .cell
+                .reach(arm, &f, &q)
+                .map_err(|e| Self::fail(arm, goal, e))?
+                .q;
+            out.push(q);
+        }
+        Ok(out)
     }
 
     /// Approach and grasp configurations for a piece lying at `pose`.
@@ -54,25 +83,38 @@ impl<'c> SimplePlanner<'c> {
         pose: &tma_cell::simple_round::PlanarPose,
         seed: &JointVector,
         goal: &Goal,
-    ) -> Result<[JointVector; 2]> {
+    ) -> Result<Vec<JointVector>> {
         let c = self.cell;
         let (grasp, yaw) = c
             .reach_piece(arm, pose, seed)
             .map_err(|e| Self::fail(arm, goal, e))?;
+        let top = c.approach_pose(pose.x, pose.y, yaw);
         let above = c
-            .reach(arm, &c.approach_pose(pose.x, pose.y, yaw), &grasp.q)
+            .reach(arm, &top, &grasp.q)
             .map_err(|e| Self::fail(arm, goal, e))?;
-        Ok([above.q, grasp.q])
+        let mut way = vec![above.q];
+        way.extend(self.vertical(
+            arm,
+            &top,
+            &c.grasp_pose(pose.x, pose.y, yaw),
+            &above.q,
+            goal,
+        )?);
+        Ok(way)
     }
 }
 
 impl ArmPlanner for SimplePlanner<'_> {
-    fn plan(&self, arm: &Arm, from: &JointVector, goal: &Goal) -> Result<JointTrajectory> {
+    fn plan(
+        &self,
+        arm: &Arm,
+        from: &JointVector,
+        goal: &Goal,
+        _scene: &Scene,
+    ) -> Result<JointTrajectory> {
         let c = self.cell;
         let mut way = vec![*from];
-        if let Some(up) = self.lift(arm, from, goal)? {
-            way.push(up);
-        }
+        way.extend(self.lift(arm, from, goal)?);
         let seed = way[way.len() - 1];
         match goal {
             Goal::Pick(p) => way.extend(self.grasp(arm, &p.pick, &seed, goal)?),

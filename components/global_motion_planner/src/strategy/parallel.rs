@@ -34,6 +34,7 @@ use crate::planner::{ArmPlanner, Goal};
 use crate::strategy::solo::run_alone;
 use crate::strategy::Strategy;
 use crate::verify::{check_pair, check_round};
+use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::trajectory_pair::ArmMotion;
 use tma_cell::{top_down, Cell, JointVector};
@@ -62,6 +63,7 @@ impl Default for ParallelOptions {
 const ALWAYS: [(f64, f64); 1] = [(0.0, f64::INFINITY)];
 
 /// An arm's remaining work in the round: its goals and their plans from where it is.
+#[derive(Default)]
 struct Remaining<'p> {
     goals: Vec<Goal<'p>>,
     segments: Vec<PlannedSegment>,
@@ -92,35 +94,40 @@ fn motion_of(goal: &Goal) -> Motion {
     }
 }
 
-/// Re-plans `goals` one after the other from `from`.
+/// Re-plans the remaining goals one after the other from `from`, each in
+/// the scene it was planned in before.
 fn replan<'p>(
     cell: &Cell,
     planner: &dyn ArmPlanner,
     arm: usize,
     from: JointVector,
-    goals: Vec<Goal<'p>>,
+    rem: Remaining<'p>,
 ) -> Result<Remaining<'p>> {
     let a = &cell.arms[arm];
     let mut q = from;
-    let mut segments = Vec::with_capacity(goals.len());
-    for g in &goals {
-        let t = planner.plan(a, &q, g)?;
+    let mut segments = Vec::with_capacity(rem.goals.len());
+    for (g, before) in rem.goals.iter().zip(&rem.segments) {
+        let t = planner.plan(a, &q, g, &before.scene)?;
         q = t.end();
         segments.push(PlannedSegment {
             motion: motion_of(g),
             trajectory: t,
+            scene: before.scene.clone(),
         });
     }
-    Ok(Remaining { goals, segments })
+    Ok(Remaining {
+        goals: rem.goals,
+        segments,
+    })
 }
 
-/// The slave's move while the master runs `master` (from now), with a note.
+/// The slave's move while the master runs `master` (from now), with a note;
+/// the slave is (its cell index, where it is, its scene).
 fn slave_move(
     cell: &Cell,
     planner: &dyn ArmPlanner,
     master: &RoundMotion,
-    slave: usize,
-    at: JointVector,
+    (slave, at, scene): (usize, JointVector, &Scene),
     carrying: bool,
     opts: &ParallelOptions,
 ) -> Option<(Option<JointTrajectory>, String)> {
@@ -156,7 +163,7 @@ fn slave_move(
         let Ok(sol) = cell.reach(sa, &top_down(p.x, p.y, z, yaw), &at) else {
             continue;
         };
-        let Ok(t) = planner.plan(sa, &at, &Goal::Joints(sol.q)) else {
+        let Ok(t) = planner.plan(sa, &at, &Goal::Joints(sol.q), scene) else {
             continue;
         };
         if clear(&t) {
@@ -177,6 +184,7 @@ fn slave_move(
             sa,
             &at,
             &Goal::Joints(crate::strategy::solo::park_pose(cell, sa)),
+            scene,
         )
         .ok()?;
     clear(&park).then(|| {
@@ -215,7 +223,9 @@ pub fn parallel(
     rounds: &RoundPlan,
     opts: &ParallelOptions,
 ) -> Result<ExecutionPlan> {
-    let mut arms = rounds.arms.map(|i| ArmTimeline::new(&cell.arms[i]));
+    let mut arms = rounds
+        .arms
+        .map(|i| ArmTimeline::new(&cell.arms[i], &rounds.table));
     let mut predicted = Vec::new();
     let mut resolutions = Vec::new();
     for (r, pair) in rounds.rounds.iter().enumerate() {
@@ -230,8 +240,8 @@ pub fn parallel(
         for k in 0..2 {
             let here = arms[k].position();
             if joint_gap(&here, &pair[k].trajectory.start()) > 1e-9 {
-                let goals = std::mem::take(&mut rem[k].goals);
-                rem[k] = replan(cell, planner, pair[k].arm, here, goals)?;
+                let taken = std::mem::take(&mut rem[k]);
+                rem[k] = replan(cell, planner, pair[k].arm, here, taken)?;
             }
         }
         let mut steps = Vec::new();
@@ -293,8 +303,7 @@ pub fn parallel(
                     cell,
                     planner,
                     &mm,
-                    pair[slave].arm,
-                    q[slave],
+                    (pair[slave].arm, q[slave], &arms[slave].scene(&arms[master])),
                     rem[slave].carrying(),
                     opts,
                 ) {
@@ -313,8 +322,8 @@ pub fn parallel(
                 if let Some(t) = mv {
                     let at = t.end();
                     arms[slave].push(Motion::Aside { note }, t, &[]);
-                    let goals = std::mem::take(&mut rem[slave].goals);
-                    rem[slave] = replan(cell, planner, pair[slave].arm, at, goals)?;
+                    let taken = std::mem::take(&mut rem[slave]);
+                    rem[slave] = replan(cell, planner, pair[slave].arm, at, taken)?;
                 }
                 let end = arms[master].end_s();
                 arms[slave].wait_until(end, "slave waits for the master");
@@ -344,13 +353,13 @@ pub fn parallel(
                         arms = trial;
                         let n = take(master);
                         if parked {
-                            let goals = std::mem::take(&mut rem[slave].goals);
+                            let taken = std::mem::take(&mut rem[slave]);
                             rem[slave] = replan(
                                 cell,
                                 planner,
                                 pair[slave].arm,
                                 arms[slave].position(),
-                                goals,
+                                taken,
                             )?;
                         }
                         rem[master].segments.drain(..n);

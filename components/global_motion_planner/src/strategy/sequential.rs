@@ -1,10 +1,13 @@
 //! Sequential strategy: one arm does all its pieces, then the other; the idle
-//! arm waits at home. Never simultaneous, so the only possible collision is
+//! arm waits at home. Each arm's motions are planned for the table as it is
+//! then: the other arm's pieces all at their picks (first arm) or all placed. Never simultaneous, so the only possible collision is
 //! with the waiting arm at home: then it waits at its park pose instead
 //! ([`crate::strategy::solo`]).
 
 use crate::error::Result;
-use crate::plan::rounds::{RoundMotion, RoundPlan};
+use crate::plan::motion::Motion;
+use crate::plan::rounds::{PlannedSegment, RoundMotion, RoundPlan};
+use crate::plan::table::Where;
 use crate::plan::timeline::ArmTimeline;
 use crate::plan::{ExecutionPlan, Resolution};
 use crate::planner::ArmPlanner;
@@ -13,20 +16,40 @@ use crate::strategy::Strategy;
 use crate::verify::predict_rounds;
 use tma_cell::Cell;
 
-/// Arm `j`'s whole sequence planned again from `from` (after it parked).
-fn whole_from_here(
+/// Arm `j`'s whole sequence from `from`, each motion in the scene of one
+/// arm working alone: the other arm's pieces all at their picks (`others`
+/// [`Where::Pick`], the first arm) or all placed (the second). A motion
+/// whose start and scene are those it was planned with is kept.
+fn alone(
     cell: &Cell,
     planner: &dyn ArmPlanner,
     rounds: &RoundPlan,
     j: usize,
     from: tma_cell::JointVector,
+    others: Where,
 ) -> Result<RoundMotion> {
+    let arm = &cell.arms[rounds.arms[j]];
     let mut q = from;
+    let mut placed = 0;
     let mut segments = Vec::new();
     for pair in &rounds.rounds {
-        let m = pair[j].from_here(cell, planner, q)?;
-        q = m.trajectory.end();
-        segments.extend(m.segments);
+        let m = &pair[j];
+        for (g, s) in m.goals().iter().zip(&m.segments) {
+            let holding = matches!(s.motion, Motion::ToPlace { .. });
+            let scene = rounds.table.scene(arm.index, placed, holding, |_| others);
+            let trajectory = if q == s.trajectory.start() && scene == s.scene {
+                s.trajectory.clone()
+            } else {
+                planner.plan(arm, &q, g, &scene)?
+            };
+            placed += usize::from(holding);
+            q = trajectory.end();
+            segments.push(PlannedSegment {
+                motion: s.motion.clone(),
+                trajectory,
+                scene,
+            });
+        }
     }
     Ok(RoundMotion::from_segments(
         rounds.arms[j],
@@ -43,23 +66,12 @@ pub fn sequential(
     planner: &dyn ArmPlanner,
     rounds: &RoundPlan,
 ) -> Result<ExecutionPlan> {
-    let mut arms = rounds.arms.map(|i| ArmTimeline::new(&cell.arms[i]));
+    let mut arms = rounds
+        .arms
+        .map(|i| ArmTimeline::new(&cell.arms[i], &rounds.table));
     for j in 0..2 {
-        let segments = rounds
-            .rounds
-            .iter()
-            .flat_map(|pair| pair[j].segments.iter().cloned())
-            .collect();
-        let start = rounds
-            .rounds
-            .first()
-            .map_or(arms[j].position(), |r| r[j].trajectory.start());
-        let planned = RoundMotion::from_segments(rounds.arms[j], None, start, segments);
-        let all = if j == 1 {
-            whole_from_here(cell, planner, rounds, j, arms[j].position())?
-        } else {
-            planned
-        };
+        let others = if j == 0 { Where::Pick } else { Where::Place };
+        let all = alone(cell, planner, rounds, j, arms[j].position(), others)?;
         run_alone(
             cell,
             planner,

@@ -35,7 +35,9 @@ pub fn run_rounds(
     strategy: Strategy,
     resolve: &mut Resolver,
 ) -> Result<ExecutionPlan> {
-    let mut arms = rounds.arms.map(|i| ArmTimeline::new(&cell.arms[i]));
+    let mut arms = rounds
+        .arms
+        .map(|i| ArmTimeline::new(&cell.arms[i], &rounds.table));
     let mut predicted = Vec::new();
     let mut resolutions = Vec::new();
     for (r, planned) in rounds.rounds.iter().enumerate() {

@@ -170,7 +170,12 @@ pub fn run_alone(
         if !clear_of(cell, m, h_idx, park, held) {
             continue;
         }
-        let there = planner.plan(h_arm, &at, &Goal::Joints(park))?;
+        let there = planner.plan(
+            h_arm,
+            &at,
+            &Goal::Joints(park),
+            &arms[holder].scene(&arms[mover]),
+        )?;
         if move_clear(
             cell,
             h_idx,
@@ -222,10 +227,12 @@ pub fn return_home(
             .fold(0.0, f64::max)
             > 1e-9
         {
-            let t = planner.plan(arm, &here, &Goal::Home)?;
+            let scene = arms[k].scene(&arms[1 - k]);
+            let t = planner.plan(arm, &here, &Goal::Home, &scene)?;
             let seg = PlannedSegment {
                 motion: Motion::ToHome,
                 trajectory: t,
+                scene,
             };
             let home = RoundMotion::from_segments(arm.index, None, here, vec![seg]);
             run_alone(

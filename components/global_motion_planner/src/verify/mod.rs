@@ -19,6 +19,7 @@
 //! [`summary`]: [`summary::PlanSummary`], the JSON of a verified plan with
 //! its predicted collisions and how each was resolved.
 
+pub mod pieces;
 pub mod summary;
 
 use crate::error::Result;
