@@ -28,6 +28,7 @@ fn all() -> Vec<Bench> {
     v.extend(tma_motion_planner::benches());
     v.extend(tma_task_planner::benches());
     v.extend(tma_global_motion_planner::benches());
+    v.extend(crate::pipeline::benches::benches());
     v
 }
 

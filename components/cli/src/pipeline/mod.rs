@@ -9,7 +9,8 @@
 //!   `ArmPlanner`;
 //! * [`oracle`]: [`SequenceOracle`], the GMP's verification as CR-BILP's
 //!   collision oracle;
-//! * [`report`]: [`Report`], what `tma plan --json` prints.
+//! * [`report`]: [`Report`], what `tma plan --json` prints;
+//! * [`benches`]: the chain on 8 and 20 pieces, for `tma bench`.
 //!
 //! * [`Task::new`] computes the estimates once per scenario (the expensive,
 //!   shared part); [`Task::session`] adds a motion cache, so every algorithm
@@ -20,6 +21,7 @@
 //!   turns its sequence into a verified timed plan by a [`Strategy`].
 //! * [`run`] does both and returns the [`Report`] that `tma plan --json` prints.
 
+pub mod benches;
 pub mod mp_planner;
 pub mod oracle;
 pub mod report;
