@@ -428,7 +428,7 @@ pub fn run_config(
 }
 
 /// The CSV header of [`csv_rows`].
-pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,executed_makespan_s,predicted_collisions,gmp_ms,error,executed_s,arm_arm_contacts,pieces_placed,pieces_total,execution_error";
+pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,executed_makespan_s,predicted_collisions,gmp_ms,error,executed_s,arm_arm_contacts,unplanned_piece_contacts,pieces_placed,pieces_total,execution_error";
 
 fn field(x: f64) -> String {
     if x.is_finite() {
@@ -473,14 +473,15 @@ pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
         );
         if r.executions.is_empty() {
             let err = r.error.as_deref().map_or(String::new(), quote);
-            rows.push(format!("{head},,{common},,,,{err},,,,,"));
+            rows.push(format!("{head},,{common},,,,{err},,,,,,"));
         }
         for e in &r.executions {
-            let mujoco = e.mujoco.as_ref().map_or(",,,,".to_string(), |m| {
+            let mujoco = e.mujoco.as_ref().map_or(",,,,,".to_string(), |m| {
                 format!(
-                    "{},{},{},{},{}",
+                    "{},{},{},{},{},{}",
                     field(m.executed_s),
                     m.arm_arm_contacts,
+                    m.unplanned_piece_contacts,
                     m.pieces_placed,
                     m.pieces_total,
                     m.error.as_deref().map_or(String::new(), quote)

@@ -73,6 +73,7 @@ fn a_collision_avoiding_plan_runs_in_mujoco_with_every_piece_placed() {
         let what = format!("{} + hybrid, seed {SEED}: {r:?}", of(r, "algorithm"));
         assert_eq!(of(r, "execution_error"), "", "{what}");
         assert_eq!(of(r, "arm_arm_contacts"), "0", "{what}");
+        assert_eq!(of(r, "unplanned_piece_contacts"), "0", "{what}");
         assert_eq!(of(r, "pieces_total"), "4", "{what}");
         assert_eq!(of(r, "pieces_placed"), "4", "{what}");
         let executed: f64 = of(r, "executed_s").parse().unwrap_or(f64::NAN);

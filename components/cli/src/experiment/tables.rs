@@ -238,8 +238,8 @@ fn mujoco_table(out: &mut String, results: &[ConfigResult], strategies: &[Strate
         .collect();
     wall.sort_by(f64::total_cmp);
     let _ = writeln!(out, "Every plan above also ran in MuJoCo, in process: the GMP's dispatch (one trajectory per arm from the same start on the bridge clock, gripper commands inside the dwells) into the sim bridge's library, followed by the GMP's monitor, and `CELL_STATE` judged as `tma run` judges it. Executed: simulated time from the plan's start until the last arm is idle after its trajectory (means over finished runs; planned makespan over the same runs). The sequential, hybrid, parallel and coordinated plans are all verified collision-free by the GMP, so every arm–arm contact counted here is a finding. {} plans simulated (a plan shared by several rows once), wall time per plan median {:.2} s, {:.1} s in all (summed over threads).\n", wall.len(), quantile(&wall, 0.5), wall.iter().sum::<f64>());
-    let _ = writeln!(out, "| algorithm | strategy | runs | finished | executed s (mean) | planned makespan s (mean) | executed / planned | runs with arm–arm contact | all pieces placed | not finished |");
-    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(out, "| algorithm | strategy | runs | finished | executed s (mean) | planned makespan s (mean) | executed / planned | runs with arm–arm contact | runs with an unplanned piece contact | all pieces placed | not finished |");
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|");
     let mut errors: BTreeMap<String, usize> = BTreeMap::new();
     for (label, ..) in VARIANTS {
         let rs = runs(results, label);
@@ -256,6 +256,7 @@ fn mujoco_table(out: &mut String, results: &[ConfigResult], strategies: &[Strate
                 .filter(|(x, _)| x.is_finite())
                 .unzip();
             let contact = ms.iter().filter(|m| m.arm_arm_contacts > 0).count();
+            let touched = ms.iter().filter(|m| m.unplanned_piece_contacts > 0).count();
             let placed = ms
                 .iter()
                 .filter(|m| m.pieces_placed == m.pieces_total)
@@ -269,7 +270,7 @@ fn mujoco_table(out: &mut String, results: &[ConfigResult], strategies: &[Strate
             let (me, mp) = (mean(&exec), mean(&planned));
             let _ = writeln!(
                 out,
-                "| {label} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {label} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 s.name(),
                 ms.len(),
                 exec.len(),
@@ -281,6 +282,7 @@ fn mujoco_table(out: &mut String, results: &[ConfigResult], strategies: &[Strate
                     "–".into()
                 },
                 pct(contact, ms.len()),
+                pct(touched, ms.len()),
                 pct(placed, ms.len()),
                 failed.len()
             );

@@ -49,7 +49,8 @@ pub fn benches() -> Vec<Bench> {
         }
     };
     let eight = Scenario::random(&cell, 8, 0).map_err(|e| e.to_string());
-    let twenty = Scenario::load(&models().join("scenarios/pieces-20.json")).map_err(|e| e.to_string());
+    let twenty =
+        Scenario::load(&models().join("scenarios/pieces-20.json")).map_err(|e| e.to_string());
     // Checked once here, so a set-up problem is a failed benchmark, not a panic.
     let checked = |s: Result<Scenario, String>| {
         s.and_then(|s| {

@@ -61,11 +61,32 @@ pub enum RunError {
 /// generates at start holds the task's pieces (it would rebuild for the task
 /// anyway, but then a stale start is never seen);
 /// gives every process `--log warn` unless its arguments set `--log`.
-pub fn prepare(mut specs: Vec<ProcessSpec>, speed: &str, scenario_file: &Path) -> Vec<ProcessSpec> {
+pub fn prepare(
+    mut specs: Vec<ProcessSpec>,
+    speed: &str,
+    scenario_file: &Path,
+    models: &Path,
+) -> Vec<ProcessSpec> {
     for s in specs.iter_mut() {
-        let is_sim = Path::new(&s.bin)
+        let name = Path::new(&s.bin)
             .file_name()
-            .is_some_and(|n| n == "tma-sim-bridge");
+            .map(|n| n.to_string_lossy().into_owned());
+        let is_sim = name.as_deref() == Some("tma-sim-bridge");
+        // Every process that reads the cell file reads the run's, unless its
+        // launch-file entry names one (the task planner reads none).
+        let reads_cell = matches!(
+            name.as_deref(),
+            Some("tma-sim-bridge" | "tma-motion-planner" | "tma-global-motion-planner")
+        );
+        if reads_cell
+            && !s
+                .args
+                .iter()
+                .any(|a| a == "--models" || a.starts_with("--models="))
+        {
+            s.args
+                .extend(["--models".into(), models.display().to_string()]);
+        }
         if is_sim {
             for flag in ["--speed", "--seed", "--pieces", "--scenario"] {
                 remove_flag(&mut s.args, flag);
@@ -363,7 +384,12 @@ mod tests {
                 &["--arm", "left", "--log", "debug"],
             ),
         ];
-        let out = prepare(specs, "max", Path::new("/tmp/s.json"));
+        let out = prepare(
+            specs,
+            "max",
+            Path::new("/tmp/s.json"),
+            Path::new("/tmp/cell"),
+        );
         assert_eq!(
             out[0].args,
             [
@@ -377,7 +403,11 @@ mod tests {
                 "warn"
             ]
         );
-        assert_eq!(out[1].args, ["--arm", "left", "--log", "debug"]);
+        // The run's cell file goes to every process that reads one.
+        assert_eq!(
+            out[1].args,
+            ["--arm", "left", "--log", "debug", "--models", "/tmp/cell"]
+        );
     }
 
     /// A udpm URL of this test's own (random group and port).

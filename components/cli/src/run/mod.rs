@@ -141,7 +141,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         std::fs::write(&scenario_file, scenario.to_json()).with_context(|| {
             format!("writing the task's scenario to {}", scenario_file.display())
         })?;
-        prepare(specs, &args.speed, &scenario_file)
+        prepare(specs, &args.speed, &scenario_file, &args.models)
     };
     let config = RunConfig {
         launch,

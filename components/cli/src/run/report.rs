@@ -42,6 +42,8 @@ pub struct Report {
     pub executed_sim_s: Option<f64>,
     /// Arm–arm contacts MuJoCo saw.
     pub arm_arm_contacts: usize,
+    /// Unplanned contacts with pieces MuJoCo saw (`arm_piece`, `piece_piece`).
+    pub unplanned_piece_contacts: usize,
     /// The contacts.
     pub contacts: Vec<ContactEpisode>,
     /// Pieces at their place pose in the last `CELL_STATE`.
@@ -78,7 +80,7 @@ impl Report {
             v.map_or_else(|| "?".to_string(), |x| format!("{x:.digits$} {unit}"))
         };
         let mut s = format!(
-            "task {}: {} — {} + {}: {}/{} pieces placed ({}), {} arm–arm contact(s)\n",
+            "task {}: {} — {} + {}: {}/{} pieces placed ({}), {} arm–arm contact(s), {} unplanned piece contact(s)\n",
             self.request_id,
             self.state,
             self.algorithm,
@@ -86,7 +88,8 @@ impl Report {
             self.pieces_placed,
             self.pieces_total,
             self.placed_seen_by,
-            self.arm_arm_contacts
+            self.arm_arm_contacts,
+            self.unplanned_piece_contacts
         );
         if let Some(e) = &self.error {
             s += &format!("  error: {e}\n");

@@ -257,6 +257,7 @@ impl Watch {
                 .zip(self.exec_sim_end)
                 .map(|(a, b)| b - a),
             arm_arm_contacts: self.judge.contacts().len(),
+            unplanned_piece_contacts: self.judge.piece_contacts().len(),
             // Arm–arm episodes, then the unplanned piece contacts (each names its kind).
             contacts: self.judge.all_contacts(),
             pieces_placed: placed
