@@ -52,9 +52,14 @@ pub fn capsule_box_distance(c: &Capsule, o: &Obstacle) -> f64 {
 /// Exact distance from a box (centre `pose`, half extents `half`) to an
 /// obstacle (parry), m; 0 when they overlap.
 pub fn box_box_distance(pose: &Frame, half: &Vector3<f64>, o: &Obstacle) -> f64 {
-    parry3d_f64::query::distance(&to_pose(pose), &Cuboid::new(to_vector(half)), &o.pose, &o.shape)
-        .map(|d| d.distance)
-        .unwrap_or(0.0)
+    parry3d_f64::query::distance(
+        &to_pose(pose),
+        &Cuboid::new(to_vector(half)),
+        &o.pose,
+        &o.shape,
+    )
+    .map(|d| d.distance)
+    .unwrap_or(0.0)
 }
 
 impl Obstacle {

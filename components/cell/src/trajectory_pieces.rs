@@ -274,12 +274,19 @@ mod tests {
             ..at(0.0, 0.0, f64::INFINITY)
         };
         let own = c.check_trajectory_pieces(&motion, &[handled], 1e-4);
-        assert!(own.steps * 4 < c.check_trajectory_pieces(&motion, &[at(0.0, 0.0, f64::INFINITY)], 1e-4).steps);
+        assert!(
+            own.steps * 4
+                < c.check_trajectory_pieces(&motion, &[at(0.0, 0.0, f64::INFINITY)], 1e-4)
+                    .steps
+        );
         let beside = PieceWindow {
             handled_by: Some(arm.index),
             ..at(0.03, 0.0, f64::INFINITY)
         };
-        assert!(c.check_trajectory_pieces(&motion, &[beside], 1e-4).contact.is_some());
+        assert!(c
+            .check_trajectory_pieces(&motion, &[beside], 1e-4)
+            .contact
+            .is_some());
         let late = traj.duration() - 1e-3;
         let appears = c.check_trajectory_pieces(&motion, &[at(0.03, late, f64::INFINITY)], 1e-4);
         assert!(appears.contact.is_some_and(|h| h.time >= late));
