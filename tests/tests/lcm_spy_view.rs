@@ -43,6 +43,7 @@ fn lcm_spy_decodes_every_type_rust_publishes() {
         tma::MotionSegment,
         tma::NodeReach,
         tma::Node,
+        tma::Obstacle,
         tma::PieceState,
         tma::Piece,
         tma::PlanRequest,

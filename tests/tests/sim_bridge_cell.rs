@@ -120,9 +120,9 @@ fn a_pick_and_place_over_the_bus_puts_the_piece_in_its_slot() {
             && (red.pose.position[1] - pick.y).abs() < 1e-3
     );
     assert_eq!(
-        first.pieces.iter().filter(|p| p.id == -1).count(),
-        3,
-        "the unused pieces"
+        first.pieces.len(),
+        1,
+        "the model holds the task's one piece and nothing else"
     );
     let arm = cell.arm("left").expect("left");
     let s0 = first_status(&procs, &bus, "left");

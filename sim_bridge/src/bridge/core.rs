@@ -44,6 +44,7 @@
 //! from the cell file when the arms are idle, and makes the bridge `waiting`
 //! until they are.
 
+use crate::bridge::follow::Follow;
 use tma_lcmtypes::channels;
 use tma_lcmtypes::drake::LcmtIiwaCommand;
 use tma_lcmtypes::tma::{
@@ -132,7 +133,7 @@ pub struct SimBridge {
     contacts: Vec<CellContact>,
     buf: Vec<u8>,
     /// The cell and the task waiting for the arms, once [`SimBridge::follow_tasks`] was called.
-    follow: Option<rebuild::Follow>,
+    follow: Option<Follow>,
 }
 
 impl SimBridge {
@@ -609,7 +610,7 @@ fn set_reports(reports: &mut [ArmReport], state: i8, message: &str) {
 
 #[path = "rebuild.rs"]
 mod rebuild;
-pub use rebuild::{REBUILD_SETTLE_S, REST_SPEED};
+pub use crate::bridge::follow::{REBUILD_SETTLE_S, REST_SPEED};
 
 #[cfg(test)]
 #[path = "core_tests.rs"]

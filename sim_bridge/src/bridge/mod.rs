@@ -11,6 +11,7 @@
 
 pub mod clock;
 pub mod core;
+pub mod follow;
 pub mod iiwa;
 pub mod safety;
 pub mod setup;

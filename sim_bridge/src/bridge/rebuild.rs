@@ -22,36 +22,15 @@ use tma_wire::readiness;
 use super::super::setup;
 use super::super::task::{mismatch, model_names, task_pieces, TaskPieces};
 use super::SimBridge;
+use crate::bridge::follow::{Follow, REBUILD_SETTLE_S, REST_SPEED};
 use crate::physics::GripperCommand;
-
-/// Simulated time the arms must have been idle before a task that came while
-/// they were busy rebuilds the model, s (more than `tma run`'s settle time).
-pub const REBUILD_SETTLE_S: f64 = 1.0;
-/// Joint speed below which an arm is at rest, rad/s (m/s for fingers' arms).
-pub const REST_SPEED: f64 = 0.01;
-
-/// What the bridge keeps to follow tasks.
-pub(super) struct Follow {
-    cell: tma_cell::Cell,
-    /// The latest task not yet applied, and whether it came while busy.
-    pending: Option<(TaskPieces, bool)>,
-    /// Since when (simulated s) the arms are idle, while a task is pending.
-    idle_since: Option<f64>,
-    /// Why the bridge is not ready while a task waits: `mismatch`'s words.
-    pub(super) waiting: Option<String>,
-}
 
 impl SimBridge {
     /// Makes the bridge rebuild its model from `cell` for the tasks it hears
     /// on `TMA_TASK_REQUEST` (see the module doc); the binary does this, an
     /// in-process user that sends no tasks need not.
     pub fn follow_tasks(&mut self, cell: tma_cell::Cell) {
-        self.follow = Some(Follow {
-            cell,
-            pending: None,
-            idle_since: None,
-            waiting: None,
-        });
+        self.follow = Some(Follow::new(cell));
     }
 
     /// The names of the model's pieces, in model order.

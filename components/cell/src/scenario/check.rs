@@ -14,15 +14,11 @@
 //! A pose with a bad number is not checked further (no overlap or reach is
 //! computed from NaN), nor is the reach of a piece with a pose off the table.
 
-use super::{distance, Reachability, Scenario};
+use super::{distance, Reachability, Scenario, MAX_COORDINATE_M};
 use crate::cell::Cell;
 use crate::error::{CellError, ProblemKind, Result, TaskProblem};
 use crate::simple_round::PlanarPose;
 use std::path::Path;
-
-/// Largest coordinate a task may use, m: far beyond any cell, small enough
-/// that every computation on it stays exact to well under a millimetre.
-pub const MAX_COORDINATE_M: f64 = 10.0;
 
 /// Two place poses closer than this are "one place pose", m.
 const SAME_POSE_M: f64 = 1e-6;

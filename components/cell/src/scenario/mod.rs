@@ -20,7 +20,9 @@
 mod check;
 mod random;
 
-pub use check::MAX_COORDINATE_M;
+/// Largest coordinate a task may use, m: far beyond any cell, small enough
+/// that every computation on it stays exact to well under a millimetre.
+pub const MAX_COORDINATE_M: f64 = 10.0;
 
 use crate::cell::Cell;
 use crate::error::{CellError, Result};

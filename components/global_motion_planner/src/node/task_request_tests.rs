@@ -20,7 +20,7 @@ fn piece(c: &Cell, id: i32, pick: (f64, f64, f64), place: (f64, f64, f64)) -> tm
 fn request(c: &Cell) -> tma::TaskRequest {
     let pieces = vec![
         piece(c, 1, (0.1, 0.2, 0.3), (0.4, -0.5, -1.2)),
-        piece(c, 2, (-0.1, 0.25, 2.9), (0.0, 0.6, 0.0)),
+        piece(c, 2, (-0.1, 0.25, 2.9), (0.0, 0.5, 0.0)),
     ];
     tma::TaskRequest {
         request_id: 9,
@@ -91,6 +91,24 @@ fn bad_requests_name_the_field() {
     let mut r = request(&c);
     r.strategy = 7;
     assert_eq!(field_of(&c, &r), "strategy");
+
+    // The layout: every problem at once, named (here both pieces on one
+    // place, and the second one's place off the table).
+    let mut r = request(&c);
+    r.pieces[1].place = r.pieces[0].place.clone();
+    r.pieces[0].place = pose_from_frame(&c.grasp_pose(0.0, 0.59, 0.0));
+    r.pieces[1].place = r.pieces[0].place.clone();
+    let e = parse_task(&c, &r)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("field `pieces`")
+            && e.contains("p1")
+            && e.contains("p2")
+            && e.contains("off the table"),
+        "{e}"
+    );
 
     let mut r = request(&c);
     r.safe_point = -1;
