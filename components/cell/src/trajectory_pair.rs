@@ -89,6 +89,29 @@ impl PairReport {
 }
 
 /// Upper bound on point speeds (m/s) of one arm, per time bucket of width `bucket`.
+/// The longest step from `t` that cannot close `gap` (m) at the point speed
+/// bound `speed(t0, t1)` over the step: `gap / V`, with `V` re-evaluated
+/// over the longer window a few times (to `end − t` when nothing moves).
+pub(crate) fn safe_step(
+    gap: f64,
+    t: f64,
+    end: f64,
+    min_step: f64,
+    speed: &impl Fn(f64, f64) -> f64,
+) -> f64 {
+    let mut v = speed(t, t + min_step);
+    let mut dt = if v > 0.0 { gap / v } else { end - t };
+    for _ in 0..4 {
+        let v2 = speed(t, t + dt);
+        if v2 <= v {
+            break;
+        }
+        v = v2;
+        dt = gap / v;
+    }
+    dt
+}
+
 pub(crate) fn speed_buckets(m: &ArmMotion, bucket: f64, buckets: usize) -> Vec<f64> {
     let piece_r = m.piece.local_capsule().1.norm() + m.piece.local_capsule().2;
     let radii = m.arm.model.motion_radii(piece_r);
@@ -187,16 +210,7 @@ impl Cell {
             // Below the margin the same bound says how long the arms must stay in
             // collision, so a full scan also jumps through colliding stretches.
             let gap = (d.distance - opts.margin).abs();
-            let mut v = speed(t, t + opts.min_step);
-            let mut dt = if v > 0.0 { gap / v } else { end - t };
-            for _ in 0..4 {
-                let v2 = speed(t, t + dt);
-                if v2 <= v {
-                    break;
-                }
-                v = v2;
-                dt = gap / v;
-            }
+            let mut dt = safe_step(gap, t, end, opts.min_step, &speed);
             if dt < opts.min_step {
                 dt = opts.min_step;
                 guarantee = guarantee.min(d.distance - speed(t, t + dt) * dt);

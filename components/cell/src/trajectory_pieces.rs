@@ -24,7 +24,7 @@ use crate::cell::Cell;
 use crate::environment::{box_box_distance, capsule_box_distance, face_bound, Obstacle};
 use crate::frame::Frame;
 use crate::table_pieces::TablePiece;
-use crate::trajectory_pair::{speed_buckets, ArmMotion};
+use crate::trajectory_pair::{safe_step, speed_buckets, ArmMotion};
 
 /// Horizontal distance from a piece's axis within which the TCP of the arm
 /// handling it is grasping or releasing it, m.
@@ -181,17 +181,7 @@ impl Cell {
             }
             let next_break = breaks.iter().copied().find(|b| *b > t).unwrap_or(end);
             let mut dt = if gap.is_finite() {
-                let mut v = speed(t, t + min_step);
-                let mut dt = if v > 0.0 { gap / v } else { end - t };
-                for _ in 0..4 {
-                    let v2 = speed(t, t + dt);
-                    if v2 <= v {
-                        break;
-                    }
-                    v = v2;
-                    dt = gap / v;
-                }
-                dt.max(min_step)
+                safe_step(gap, t, end, min_step, &speed).max(min_step)
             } else {
                 end - t
             };
