@@ -232,8 +232,19 @@ fn tail(s: &str, n: usize) -> String {
 /// when there is no JSON line.
 fn run_tma(test: &str, label: &str, dir: &Path, args: &[String]) -> Result<Run, String> {
     let url = unique_url();
-    let states = CellStates::start(&url);
     let mut procs = Processes::new(&format!("any_task-{test}-{label}"), &url);
+    run_on(&mut procs, &url, label, dir, args)
+}
+
+/// One `tma run` on `url` among `procs` (see [`run_tma`]).
+fn run_on(
+    procs: &mut Processes,
+    url: &str,
+    label: &str,
+    dir: &Path,
+    args: &[String],
+) -> Result<Run, String> {
+    let states = CellStates::start(url);
     let mut a: Vec<&str> = vec![
         "run",
         "--bridge",
@@ -583,4 +594,54 @@ fn a_task_after_an_edit_of_the_cell_file_runs_on_the_edited_cell() {
         "check() passed the failed control run: {r}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// One cell started by `tma launch` takes two tasks with other pieces, one
+/// after the other (`tma run --attach`): the idle sim bridge rebuilds its
+/// model for each (4 default pieces → 3 random ones → the 8 hand-made
+/// `bolt-…`), both done and placed, and once the task is there every
+/// `CELL_STATE` holds exactly its pieces.
+#[test]
+fn a_running_cell_takes_a_task_with_other_pieces() {
+    let url = unique_url();
+    let mut procs = Processes::new("any_task-attach", &url);
+    let launch = root().join("launch/cell.toml");
+    procs.spawn_in(
+        &root(),
+        "launch",
+        "tma",
+        &["launch", &launch.display().to_string()],
+    );
+    let cell = cell();
+    // The launch file's bridge starts with the default 4-piece task.
+    let mut before: Vec<i32> = (1..=4).collect();
+    for (label, task) in [
+        ("three", Task::random(&cell, 3, 4)),
+        ("eight", Task::file(&cell, "pieces-8.json")),
+    ] {
+        let mut args = vec![
+            "--attach".to_string(),
+            "--strategy".into(),
+            "coordinated".into(),
+        ];
+        args.extend(task.flags.iter().cloned());
+        let mut run = run_on(&mut procs, &url, label, &root(), &args).unwrap_or_else(|e| {
+            panic!(
+                "{label}: {e}\nlaunch: {}",
+                tail(&procs.stderr_of("launch"), 20)
+            )
+        });
+        eprintln!("{label}: {:.1} s wall: {}", run.wall_s, run.report);
+        // Until the task arrives the bridge shows its previous model; every
+        // other CELL_STATE must hold exactly the task's pieces.
+        let old = run.seen.piece_sets.remove(&before).unwrap_or(0);
+        eprintln!("{label}: {old} CELL_STATE(s) of the previous model before the rebuild");
+        before = (1..=task.scenario.pieces.len() as i32).collect();
+        check(&task, "coordinated", &run).unwrap_or_else(|e| {
+            panic!(
+                "{label}: {e}\nlaunch: {}",
+                tail(&procs.stderr_of("launch"), 20)
+            )
+        });
+    }
 }
