@@ -143,20 +143,42 @@ fn section42(out: &mut String, results: &[ConfigResult]) {
 }
 
 fn tables23(out: &mut String, results: &[ConfigResult]) {
+    // The paper's two and three processes (rounds) for 4 pieces; with more
+    // pieces, every round count that occurs.
+    let mut counts: Vec<usize> = results
+        .iter()
+        .flat_map(|c| c.runs.iter().map(|r| r.rounds))
+        .filter(|&n| n > 0)
+        .collect();
+    counts.sort_unstable();
+    counts.dedup();
+    let paper = counts.iter().all(|n| [2, 3].contains(n));
+    if paper {
+        counts = vec![2, 3];
+    }
+    let across = if paper {
+        "two / three processes".to_string()
+    } else {
+        "rounds".to_string()
+    };
     for (n, s) in [(2, Strategy::Hybrid), (3, Strategy::Parallel)] {
         let _ = writeln!(
             out,
-            "## Table {n}: collision / no collision × two / three processes, {} strategy\n",
+            "## Table {n}: collision / no collision × {across}, {} strategy\n",
             s.name()
         );
         let _ = writeln!(out, "Cells: configurations (share of all) and their mean executed total time, s. Paper (R-BILP): 46.6 % collide; CR-BILP: 0 %.\n");
-        let _ = writeln!(out, "| algorithm | 2 proc. collision | 2 proc. no collision | 3 proc. collision | 3 proc. no collision |");
-        let _ = writeln!(out, "|---|---|---|---|---|");
+        let mut head = "| algorithm |".to_string();
+        for k in &counts {
+            let _ = write!(head, " {k} proc. collision | {k} proc. no collision |");
+        }
+        let _ = writeln!(out, "{head}");
+        let _ = writeln!(out, "|---|{}", "---|---|".repeat(counts.len()));
         for label in ["r-bilp", "cr-bilp", "r-bilp/makespan", "cr-bilp/makespan"] {
             let rs = runs(results, label);
             let total = rs.len().max(1) as f64;
             let mut row = format!("| {label} ");
-            for rounds in [2, 3] {
+            for &rounds in &counts {
                 for collides in [true, false] {
                     let cell: Vec<f64> = rs
                         .iter()
