@@ -8,7 +8,8 @@
 //! the hardware bridge and both driver emulations keep ([`drake_driver`]);
 //! the message ↔ type conversions the planners share (poses and
 //! trajectories in [`convert`], the motion a planner is asked for in
-//! [`motion`]) and the bus numbering of pieces ([`piece_id`]).
+//! [`motion`], a piece's grasp pose back to where it lies in [`grasp`]) and
+//! the bus numbering of pieces ([`piece_id`]).
 //!
 //! Clock contract of `ARM_TRAJECTORY_<ARM>`: `start_utime` is on the bridge
 //! clock, the clock of `ARM_STATUS_<ARM>.bridge_time_s`, in µs (simulated
@@ -21,6 +22,7 @@ pub mod admission;
 pub mod bridge_args;
 pub mod convert;
 pub mod drake_driver;
+pub mod grasp;
 pub mod limits;
 pub mod motion;
 pub mod peer_watch;

@@ -3,7 +3,7 @@
 //! whether the model it has is that ([`mismatch`]).
 //!
 //! A piece's grasp poses must be top-down grasps at the cell's grasp height
-//! (as the global motion planner requires, `node::task_request`); the piece
+//! (`tma_wire::grasp::planar_grasp`, as the global motion planner reads them); the piece
 //! lies at the pick grasp's x, y and yaw. The pieces must make a sound
 //! scenario of the cell (`Scenario::check`: no overlaps, each handled by an
 //! arm), or the bridge would build a model that cannot settle. Every error
@@ -12,18 +12,13 @@
 use std::path::PathBuf;
 
 use tma_cell::scenario::{Scenario, ScenarioPiece};
-use tma_cell::simple_round::PlanarPose;
 use tma_cell::Cell;
 use tma_lcmtypes::tma::{Pose, TaskRequest};
-use tma_wire::convert::frame_from_pose;
+use tma_wire::grasp::planar_grasp;
 
 use super::translate::BusPiece;
 use crate::physics::CellSim;
 
-/// How far a grasp's height may be from the cell's grasp height, m (the GMP's tolerance).
-pub const HEIGHT_TOLERANCE_M: f64 = 0.01;
-/// How far a grasp's approach axis may be from straight down, rad (the GMP's tolerance).
-pub const TILT_TOLERANCE_RAD: f64 = 0.02;
 /// A model piece lies at the task's pick when its centre is this near, m (the judge's start tolerance).
 pub const PICK_TOLERANCE_M: f64 = 0.02;
 /// … and its yaw this near, modulo the piece's symmetry, rad.
@@ -61,35 +56,6 @@ impl TaskPieces {
     pub fn names(&self) -> Vec<&str> {
         self.scenario.pieces.iter().map(|p| p.id.as_str()).collect()
     }
-}
-
-/// The planar pose of a top-down grasp pose; `field` names it in errors.
-fn planar(cell: &Cell, p: &Pose, field: &str) -> Result<PlanarPose, (String, String)> {
-    let frame = frame_from_pose(p, field).map_err(|e| (e.field, e.reason))?;
-    let tilt = (-frame.r[(2, 2)]).clamp(-1.0, 1.0).acos();
-    if tilt > TILT_TOLERANCE_RAD {
-        return Err((
-            format!("{field}.quaternion"),
-            format!(
-                "the gripper must point straight down (within {TILT_TOLERANCE_RAD} rad); it is tilted {tilt:.3} rad"
-            ),
-        ));
-    }
-    let expected = cell.grasp_pose(0.0, 0.0, 0.0).p.z;
-    if (p.position[2] - expected).abs() > HEIGHT_TOLERANCE_M {
-        return Err((
-            format!("{field}.position[2]"),
-            format!(
-                "{:.4} m, expected the cell's grasp height {expected:.4} m (±{HEIGHT_TOLERANCE_M} m)",
-                p.position[2]
-            ),
-        ));
-    }
-    Ok(PlanarPose {
-        x: p.position[0],
-        y: p.position[1],
-        yaw: frame.r[(1, 0)].atan2(frame.r[(0, 0)]),
-    })
 }
 
 /// The pieces of `req` in `cell` (see the module doc).
@@ -142,7 +108,8 @@ pub fn task_pieces(cell: &Cell, req: &TaskRequest) -> Result<TaskPieces, TaskErr
             ));
         }
         let pose = |which: &str, pose: &Pose| {
-            planar(cell, pose, &format!("pieces[{i}].{which}")).map_err(|(f, r)| err(f, r))
+            planar_grasp(cell, pose, &format!("pieces[{i}].{which}"))
+                .map_err(|e| err(e.field, e.reason))
         };
         pieces.push(ScenarioPiece {
             id: p.name.clone(),

@@ -14,15 +14,9 @@ use crate::task::{PieceId, PieceTask, TaskSequence};
 use std::collections::{HashMap, HashSet};
 use tma_cell::error::ProblemKind;
 use tma_cell::scenario::{Scenario, ScenarioPiece};
-use tma_cell::simple_round::PlanarPose;
 use tma_cell::Cell;
 use tma_lcmtypes::tma;
-use tma_wire::convert::{frame_from_pose, FieldError};
-
-/// How far a grasp's height may be from the cell's grasp height, m.
-pub const HEIGHT_TOLERANCE_M: f64 = 0.01;
-/// How far a grasp's approach axis may be from straight down, rad.
-pub const TILT_TOLERANCE_RAD: f64 = 0.02;
+use tma_wire::grasp::planar_grasp;
 
 /// A task as the GMP keeps it.
 #[derive(Clone, Debug, PartialEq)]
@@ -51,46 +45,6 @@ pub struct InputError {
     pub field: String,
     /// What was wrong.
     pub reason: String,
-}
-
-/// The planar pose of a top-down grasp pose; `field` names it in errors.
-pub fn planar_pose(
-    cell: &Cell,
-    p: &tma::Pose,
-    field: &str,
-) -> Result<PlanarPose, (String, String)> {
-    let bad = |f: String, r: String| Err((f, r));
-    let frame = match frame_from_pose(p, field) {
-        Ok(f) => f,
-        Err(FieldError { field, reason }) => return bad(field, reason),
-    };
-    // The tool's approach axis (third column) must point down; yaw from the first column.
-    let tilt = (-frame.r[(2, 2)]).clamp(-1.0, 1.0).acos();
-    if tilt > TILT_TOLERANCE_RAD {
-        return bad(
-            format!("{field}.orientation"),
-            format!(
-                "the gripper must point straight down; it is tilted {:.1}° from it",
-                tilt.to_degrees()
-            ),
-        );
-    }
-    let (xx, xy) = (frame.r[(0, 0)], frame.r[(1, 0)]);
-    let expected = cell.grasp_pose(0.0, 0.0, 0.0).p.z;
-    if (p.position[2] - expected).abs() > HEIGHT_TOLERANCE_M {
-        return bad(
-            format!("{field}.position[2]"),
-            format!(
-                "{:.4} m is not the cell's grasp height {expected:.4} m (±{HEIGHT_TOLERANCE_M} m)",
-                p.position[2]
-            ),
-        );
-    }
-    Ok(PlanarPose {
-        x: p.position[0],
-        y: p.position[1],
-        yaw: xy.atan2(xx),
-    })
 }
 
 /// The complaint when an array's size field disagrees with its length.
@@ -169,7 +123,8 @@ pub fn parse_task(cell: &Cell, req: &tma::TaskRequest) -> Result<TaskSpec, Input
             ));
         }
         let pose = |which: &str, pose: &tma::Pose| {
-            planar_pose(cell, pose, &format!("pieces[{i}].{which}")).map_err(|(f, r)| err(f, r))
+            planar_grasp(cell, pose, &format!("pieces[{i}].{which}"))
+                .map_err(|e| err(e.field, e.reason))
         };
         let task = PieceTask {
             id: p.id as PieceId,

@@ -7,14 +7,14 @@
 //! and [`ArmTimeline::wait_until`] are the only ways to extend it).
 
 use crate::plan::motion::{GripperAction, Motion};
-use crate::plan::rounds::{PlannedSegment, RoundMotion};
+use crate::plan::rounds::{PlannedSegment, RoundMotion, RoundPlan};
 use crate::plan::table::{TablePlan, Where};
 use crate::task::PieceId;
 use serde::Serialize;
 use std::sync::Arc;
 use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
-use tma_cell::{Arm, JointVector};
+use tma_cell::{Arm, Cell, JointVector};
 
 /// A gripper command at a plan time.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -73,6 +73,13 @@ impl ArmTimeline {
             gripper: Vec::new(),
             table: table.clone(),
         }
+    }
+
+    /// Empty timelines of both arms of `rounds`, in sequence order, on its table.
+    pub fn pair(cell: &Cell, rounds: &RoundPlan) -> [ArmTimeline; 2] {
+        rounds
+            .arms
+            .map(|i| ArmTimeline::new(&cell.arms[i], &rounds.table))
     }
 
     /// The scene of a motion added at the end: this arm's pieces placed and

@@ -223,9 +223,7 @@ pub fn parallel(
     rounds: &RoundPlan,
     opts: &ParallelOptions,
 ) -> Result<ExecutionPlan> {
-    let mut arms = rounds
-        .arms
-        .map(|i| ArmTimeline::new(&cell.arms[i], &rounds.table));
+    let mut arms = ArmTimeline::pair(cell, rounds);
     let mut predicted = Vec::new();
     let mut resolutions = Vec::new();
     for (r, pair) in rounds.rounds.iter().enumerate() {

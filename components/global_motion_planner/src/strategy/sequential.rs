@@ -66,9 +66,7 @@ pub fn sequential(
     planner: &dyn ArmPlanner,
     rounds: &RoundPlan,
 ) -> Result<ExecutionPlan> {
-    let mut arms = rounds
-        .arms
-        .map(|i| ArmTimeline::new(&cell.arms[i], &rounds.table));
+    let mut arms = ArmTimeline::pair(cell, rounds);
     for j in 0..2 {
         let others = if j == 0 { Where::Pick } else { Where::Place };
         let all = alone(cell, planner, rounds, j, arms[j].position(), others)?;

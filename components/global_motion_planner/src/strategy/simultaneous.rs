@@ -35,9 +35,7 @@ pub fn run_rounds(
     strategy: Strategy,
     resolve: &mut Resolver,
 ) -> Result<ExecutionPlan> {
-    let mut arms = rounds
-        .arms
-        .map(|i| ArmTimeline::new(&cell.arms[i], &rounds.table));
+    let mut arms = ArmTimeline::pair(cell, rounds);
     let mut predicted = Vec::new();
     let mut resolutions = Vec::new();
     for (r, planned) in rounds.rounds.iter().enumerate() {
