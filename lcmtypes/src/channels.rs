@@ -192,6 +192,9 @@ mod tests {
             "tma.execution_step_t",
             "tma.piece_state_t",
             "tma.contact_t",
+            "tma.conflict_t",
+            "tma.round_motion_t",
+            "tma.piece_condition_t",
         ];
         for t in crate::TYPES {
             let carried = CHANNELS.iter().any(|c| c.type_name == t.name);

@@ -10,8 +10,9 @@
 //! * [`plan`]: the rounds as planned ([`plan_rounds`]) and the timed plan a
 //!   strategy returns ([`ExecutionPlan`], [`ArmTimeline`]).
 //! * [`verify`]: collision verification ([`verify_rounds`] /
-//!   [`verify_sequence`] give CR-BILP's [`Verdict`]) and the plan's JSON
-//!   summary ([`PlanSummary`]).
+//!   [`verify_sequence`] give the first collision, a [`Verdict`];
+//!   [`check_sequence`] / [`check_task`] every [`Conflict`] with what makes
+//!   it recur, CR-BILP's answer) and the plan's JSON summary ([`PlanSummary`]).
 //! * [`strategy`]: [`Strategy`] — [`sequential()`], [`hybrid()`] (safe point
 //!   by [`SafePointSearch`]), [`parallel()`], [`coordinated()`] — run by
 //!   [`plan_sequence`] / [`plan_strategy`]: per arm an [`ArmTimeline`] of
@@ -61,5 +62,6 @@ pub use strategy::safe_point::SafePointSearch;
 pub use strategy::sequential::sequential;
 pub use strategy::Strategy;
 pub use task::{PieceId, PieceTask, TaskSequence};
+pub use verify::conflicts::{check_sequence, check_task, Checked, Conflict, PieceState, RoundKey};
 pub use verify::summary::PlanSummary;
 pub use verify::{predict_rounds, verify_rounds, verify_sequence, PredictedCollision, Verdict};

@@ -1,8 +1,9 @@
 //! Seeded random tasks for tests, benchmarks and the strategy comparison:
 //! the cell's seeded scenarios ([`tma_cell::scenario::Scenario::random`]:
-//! pieces at random pick poses in the pick area, each going to its slot; ids
-//! here are the bus ids, `1..=n` in scenario order), shared out between the arms (respecting reachability, at most
-//! ⌈n/2⌉ each) in random order. [`Sharing::Random`] gives any reaching arm
+//! pieces at random pick poses in the pick area, each going to its slot), or
+//! any scenario ([`shared`]), ids the bus ids `1..=n` in scenario order,
+//! shared out between the arms (respecting reachability, at most ⌈n/2⌉
+//! each) in random order. [`Sharing::Random`] gives any reaching arm
 //! any piece (the paper's RSEQ kind of sequence: arms often cross);
 //! [`Sharing::Nearest`] gives each arm the pieces on its side first (what a
 //! time-minimising task planner mostly does), so only some sequences collide.
@@ -32,8 +33,21 @@ pub fn random_sequence(cell: &Cell, n: usize, seed: u64) -> Option<TaskSequence>
 
 /// A seeded sequence with the given sharing (see the module docs).
 pub fn sequence(cell: &Cell, n: usize, seed: u64, sharing: Sharing) -> Option<TaskSequence> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_5ca1_ab1e);
     let scenario = Scenario::random(cell, n, seed).ok()?;
+    shared(cell, &scenario, seed, sharing)
+}
+
+/// The pieces of `scenario` shared out between the arms with `sharing`,
+/// in an order drawn from `seed` (see the module docs); `None` when the
+/// scenario is invalid or a piece no arm handles.
+pub fn shared(
+    cell: &Cell,
+    scenario: &Scenario,
+    seed: u64,
+    sharing: Sharing,
+) -> Option<TaskSequence> {
+    let n = scenario.pieces.len();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_5ca1_ab1e);
     let reach = scenario.check(cell, &Scenario::generated_name()).ok()?;
     let mut pieces: Vec<(PieceTask, Vec<usize>)> = scenario
         .pieces

@@ -18,6 +18,15 @@
 //! home or to joints has no descend or dwell. Every leg starts and ends at rest.
 //! The estimate of `u → v` ([`crate::estimate`]) is made of exactly the same
 //! legs, so it equals the planned duration bit for bit.
+//!
+//! # Among pieces
+//! A motion's [`Scene`] (the pieces lying on the table, whether a piece is
+//! carried) checks the lift and the descend, which fail rather than change,
+//! and chooses the transfer: the one planned without the pieces (the same
+//! `carrying`) whenever it is clear of them, else one planned among them
+//! ([`MotionPlanner::transfer`]). So a motion planned among pieces is exactly
+//! the one planned without them whenever that one is clear of them — the
+//! scene contract of the global motion planner's `ArmPlanner`.
 
 use crate::clearance::{Checker, Scene};
 use crate::config::PlannerConfig;
@@ -188,47 +197,70 @@ impl MotionPlanner {
         made
     }
 
-    /// The transfer `from → to` clear of `scene` (cached per unordered pair and scene).
+    /// The transfer `from → to` clear of `scene` (cached per unordered pair
+    /// and scene), and the TCP path length, m.
+    ///
+    /// With pieces in `scene` it is the transfer planned without them (the
+    /// same `carrying`) whenever that one's path is clear of them, and only
+    /// otherwise one planned among them: a piece that is not in the way does
+    /// not change the motion (the scene contract of the global motion
+    /// planner's `ArmPlanner`, on which its conflict keys rely).
     pub fn transfer(
         &mut self,
         from: &JointVector,
         to: &JointVector,
         scene: &Scene,
     ) -> Result<(JointTrajectory, f64)> {
-        let (ka, kb) = (qkey(from), qkey(to));
-        let (key, forward) = if ka <= kb {
-            ((ka, kb, scene.key()), true)
+        let (forward, t) = if qkey(from) <= qkey(to) {
+            (true, self.ordered_transfer(from, to, scene)?)
         } else {
-            ((kb, ka, scene.key()), false)
+            (false, self.ordered_transfer(to, from, scene)?)
         };
-        let t = match self.transfers.get(&key) {
-            Some(t) => t.clone(),
-            None => {
-                if self.transfers.len() >= CACHE_LIMIT {
-                    self.transfers.clear();
-                }
-                let cell = self.cell.clone();
-                let (a, b) = if forward { (from, to) } else { (to, from) };
-                let t = plan_transfer(
-                    &cell,
-                    &cell.arms[self.arm],
-                    a,
-                    b,
-                    scene,
-                    &self.limits,
-                    &self.config,
-                )
-                .map(Arc::new);
-                self.transfers.insert(key, t.clone());
-                t
-            }
-        }?;
         let traj = if forward {
             t.trajectory.clone()
         } else {
             t.trajectory.reversed()
         };
         Ok((traj, t.tcp_length_m))
+    }
+
+    /// [`MotionPlanner::transfer`] from `a` to `b` (`a` first by key).
+    fn ordered_transfer(
+        &mut self,
+        a: &JointVector,
+        b: &JointVector,
+        scene: &Scene,
+    ) -> Result<Arc<Transfer>> {
+        let key = (qkey(a), qkey(b), scene.key());
+        if let Some(t) = self.transfers.get(&key) {
+            return t.clone();
+        }
+        let cell = self.cell.clone();
+        let arm = &cell.arms[self.arm];
+        let free = if scene.pieces.is_empty() {
+            None
+        } else {
+            let bare = Scene {
+                pieces: Vec::new(),
+                carrying: scene.carrying,
+            };
+            self.ordered_transfer(a, b, &bare).ok().filter(|t| {
+                Checker::with_scene(&cell, arm, scene)
+                    .polyline(&t.waypoints)
+                    .is_ok()
+            })
+        };
+        let t = match free {
+            Some(t) => Ok(t),
+            None => {
+                plan_transfer(&cell, arm, a, b, scene, &self.limits, &self.config).map(Arc::new)
+            }
+        };
+        if self.transfers.len() >= CACHE_LIMIT {
+            self.transfers.clear();
+        }
+        self.transfers.insert(key, t.clone());
+        t
     }
 
     /// How a segment starting at `start` leaves it: the lift of the node whose

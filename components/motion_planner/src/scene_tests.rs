@@ -7,7 +7,7 @@ use crate::test_cell::cell;
 use crate::PlannerConfig;
 use std::sync::Arc;
 use tma_cell::trajectory::JointTrajectory;
-use tma_cell::{Arm, Cell, TablePiece};
+use tma_cell::{Arm, Cell, Frame, TablePiece};
 
 fn planner(c: &Cell, arm: &str) -> MotionPlanner {
     match MotionPlanner::new(Arc::new(c.clone()), arm, PlannerConfig::from_cell(c)) {
@@ -112,4 +112,79 @@ fn a_transfer_through_a_placed_piece_is_planned_around_it() {
     assert!(around.duration() > direct.duration());
     assert_eq!(around.start(), direct.start());
     assert_eq!(around.end(), direct.end());
+}
+
+/// The scene contract: pieces the motion planned without pieces clears
+/// leave it exactly as it is (whatever the caches hold), and a piece in its
+/// way makes the planner go around it. Around the post the transfer is an
+/// RRT path, which a search among these pieces changes (the planner did so
+/// before it tried the path without them first).
+#[test]
+fn pieces_out_of_the_way_change_nothing_and_one_in_the_way_makes_a_detour() {
+    let c = crate::test_cell::cell_with_post();
+    let arm = &c.arms[0];
+    let (a, b) = crate::test_cell::SWEEP;
+    let to_b = Motion::ToJoints(b);
+    let bare = Scene::default();
+    let free = planner(c, "left").plan_one_in(&a, &to_b, &bare);
+    let Ok(free) = free else { panic!("{free:?}") };
+    // Pieces all around the arm (floating: a piece is any box), those the
+    // path clears.
+    let base = arm.base.p;
+    let near: Vec<TablePiece> = (0..400)
+        .map(|i| {
+            let f = |k: u32| ((i * 7919 + k * 104_729) % 1000) as f64 / 1000.0;
+            TablePiece {
+                id: i as i32,
+                frame: Frame::from_xyz_rpy(
+                    [
+                        base.x + 1.6 * f(1) - 0.8,
+                        base.y + 1.6 * f(2) - 0.8,
+                        base.z + 1.2 * f(3),
+                    ],
+                    [0.0, 0.0, 3.0 * f(4)],
+                ),
+            }
+        })
+        .filter(|p| {
+            let one = Scene {
+                pieces: vec![*p],
+                carrying: false,
+            };
+            first_contact(c, arm, &free, &one).is_none()
+        })
+        .take(40)
+        .collect();
+    assert_eq!(near.len(), 40);
+    let clear = Scene {
+        pieces: near,
+        carrying: false,
+    };
+    assert_eq!(first_contact(c, arm, &free, &clear), None);
+    // One planner sees the pieces first, the other has planned without them.
+    let mut fresh = planner(c, "left");
+    let mut warm = planner(c, "left");
+    assert_eq!(warm.plan_one_in(&a, &to_b, &bare).ok(), Some(free.clone()));
+    for p in [&mut fresh, &mut warm] {
+        let among = p.plan_one_in(&a, &to_b, &clear);
+        assert!(
+            among.as_ref().ok() == Some(&free),
+            "clear pieces changed the motion: {:?}",
+            among.map(|t| t.duration())
+        );
+    }
+    // A piece where the path's TCP is halfway.
+    let mid = arm.fk_tcp(&free.position(0.5 * free.duration()));
+    let blocking = Scene {
+        pieces: vec![TablePiece { id: 99, frame: mid }],
+        carrying: false,
+    };
+    assert!(first_contact(c, arm, &free, &blocking).is_some_and(|h| h.contains("piece 99")));
+    let around = planner(c, "left").plan_one_in(&a, &to_b, &blocking);
+    let Ok(around) = around else {
+        panic!("{around:?}")
+    };
+    assert_ne!(around, free);
+    assert_eq!(first_contact(c, arm, &around, &blocking), None);
+    assert_eq!((around.start(), around.end()), (a, b));
 }

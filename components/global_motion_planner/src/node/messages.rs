@@ -1,6 +1,8 @@
 //! What the GMP process publishes, built from the library's results with no
-//! I/O: [`feedback`] (`TMA_SEQUENCE_FEEDBACK` from a [`Verdict`], a
-//! collision through its bus form, `From<&PredictedCollision>`),
+//! I/O: [`feedback`] (`TMA_SEQUENCE_FEEDBACK` from a sequence's
+//! [`Checked`] conflicts: the first collision through its bus form,
+//! `From<&PredictedCollision>`, and every conflict as `conflict_t`,
+//! `From<&Conflict>`),
 //! [`execution_plan`] (`TMA_EXECUTION_PLAN`) and [`status`]
 //! (`TMA_TASK_STATUS`); [`publish_logged`] sends one and logs a failure
 //! instead of ending the node.
@@ -9,7 +11,8 @@ use crate::error::Result;
 use crate::plan::motion::{GripperAction, Motion};
 use crate::plan::ExecutionPlan;
 use crate::strategy::Strategy;
-use crate::verify::{PredictedCollision, Verdict};
+use crate::verify::conflicts::{Checked, Conflict, RoundKey};
+use crate::verify::PredictedCollision;
 use tma_bus::runtime::now_utime;
 use tma_bus::{BusError, Lcm};
 use tma_lcmtypes::{tma, Message};
@@ -47,27 +50,83 @@ impl From<&PredictedCollision> for tma::SequenceFeedback {
     }
 }
 
-/// The feedback on candidate `iteration` of `request_id`: the verdict, or
-/// `error` when verification could not run.
+/// The bus form of a piece id, `-1` for none (home, standing still).
+fn piece_code(p: Option<crate::task::PieceId>) -> i32 {
+    p.map_or(-1, |p| p as i32)
+}
+
+impl From<&RoundKey> for tma::RoundMotion {
+    fn from(k: &RoundKey) -> Self {
+        tma::RoundMotion {
+            arm: k.arm.clone(),
+            from_piece: piece_code(k.from),
+            piece: piece_code(k.piece),
+            home: k.home,
+        }
+    }
+}
+
+/// The bus form of a conflict: its round motions (arms in round plan
+/// order, the colliding pair), its context as conditions, and its collision
+/// (distance clamped at 0, as `From<&PredictedCollision>`).
+impl From<&Conflict> for tma::Conflict {
+    fn from(c: &Conflict) -> Self {
+        let motions: Vec<tma::RoundMotion> = c.motions.iter().map(Into::into).collect();
+        let conditions: Vec<tma::PieceCondition> = c
+            .context
+            .iter()
+            .map(|s| tma::PieceCondition {
+                piece: s.piece as i32,
+                placed: s.placed,
+            })
+            .collect();
+        let hit = &c.collision;
+        tma::Conflict {
+            round: hit.round as i32,
+            num_motions: motions.len() as i32,
+            motions,
+            num_conditions: conditions.len() as i32,
+            conditions,
+            link_a: hit.links.0.clone(),
+            link_b: hit.links.1.clone(),
+            time_s: hit.time_s,
+            min_distance_m: hit.min_distance_m.max(0.0),
+        }
+    }
+}
+
+/// The feedback on candidate `iteration` of `request_id`: the first
+/// conflict's collision (or the closest approach when there is none) and
+/// every conflict, or `error` when verification could not run.
 pub fn feedback(
     request_id: i64,
     iteration: i32,
-    verdict: &Result<Verdict>,
+    checked: &Result<Checked>,
     check_ms: f64,
 ) -> tma::SequenceFeedback {
-    let fb = match verdict {
+    let fb = match checked {
         Err(e) => tma::SequenceFeedback {
             round: -1,
             error: e.to_string(),
             ..Default::default()
         },
-        Ok(Verdict::Free { closest_m }) => tma::SequenceFeedback {
-            round: -1,
-            collision_free: true,
-            min_distance_m: *closest_m,
-            ..Default::default()
-        },
-        Ok(Verdict::Collision(c)) => c.into(),
+        Ok(c) => {
+            let conflicts: Vec<tma::Conflict> = c.conflicts.iter().map(Into::into).collect();
+            let first = match c.conflicts.first() {
+                Some(first) => (&first.collision).into(),
+                None => tma::SequenceFeedback {
+                    round: -1,
+                    collision_free: true,
+                    min_distance_m: c.closest_m,
+                    ..Default::default()
+                },
+            };
+            tma::SequenceFeedback {
+                num_conflicts: conflicts.len() as i32,
+                conflicts,
+                ..first
+            }
+        }
     };
     tma::SequenceFeedback {
         utime: now_utime(),
@@ -220,17 +279,42 @@ pub fn status(
 mod tests {
     use super::*;
     use crate::error::GmpError;
+    use crate::verify::conflicts::PieceState;
+
+    fn conflict(round: usize, distance: f64, context: Vec<PieceState>) -> Conflict {
+        let key = |arm: &str, from, piece, home| RoundKey {
+            arm: arm.into(),
+            from,
+            piece,
+            home,
+        };
+        Conflict {
+            collision: PredictedCollision {
+                round,
+                arms: ("left".into(), "right".into()),
+                time_s: 2.5,
+                min_distance_m: distance,
+                links: ("link4".into(), "carried_piece".into()),
+            },
+            motions: [
+                key("left", Some(3), Some(5), true),
+                key("right", None, None, false),
+            ],
+            context,
+        }
+    }
 
     #[test]
-    fn feedback_carries_the_first_collision_or_the_error() {
-        let hit = Verdict::Collision(PredictedCollision {
-            round: 1,
-            arms: ("left".into(), "right".into()),
-            time_s: 2.5,
-            min_distance_m: -0.03,
-            links: ("link4".into(), "carried_piece".into()),
-        });
-        let fb = feedback(7, 3, &Ok(hit), 1.5);
+    fn feedback_carries_every_conflict_the_first_collision_or_the_error() {
+        let placed = PieceState {
+            piece: 2,
+            placed: true,
+        };
+        let checked = Checked {
+            conflicts: vec![conflict(1, -0.03, vec![placed]), conflict(3, 0.01, vec![])],
+            closest_m: 0.3,
+        };
+        let fb = feedback(7, 3, &Ok(checked), 1.5);
         assert_eq!((fb.request_id, fb.iteration, fb.round), (7, 3, 1));
         assert!(!fb.collision_free && fb.error.is_empty());
         assert_eq!(
@@ -238,9 +322,39 @@ mod tests {
             ("left", "carried_piece")
         );
         assert_eq!((fb.time_s, fb.min_distance_m, fb.check_ms), (2.5, 0.0, 1.5));
+        assert_eq!(fb.num_conflicts, 2);
+        let rounds: Vec<i32> = fb.conflicts.iter().map(|c| c.round).collect();
+        assert_eq!(rounds, vec![1, 3]);
+        let c = &fb.conflicts[0];
+        assert_eq!((c.num_motions, c.num_conditions), (2, 1));
+        let m: Vec<_> = c
+            .motions
+            .iter()
+            .map(|m| (m.arm.as_str(), m.from_piece, m.piece, m.home))
+            .collect();
+        assert_eq!(m, vec![("left", 3, 5, true), ("right", -1, -1, false)]);
+        assert_eq!((c.conditions[0].piece, c.conditions[0].placed), (2, true));
+        assert_eq!(
+            (c.link_a.as_str(), c.time_s, c.min_distance_m),
+            ("link4", 2.5, 0.0)
+        );
+        assert_eq!(
+            (
+                fb.conflicts[1].num_conditions,
+                fb.conflicts[1].min_distance_m
+            ),
+            (0, 0.01)
+        );
+        // It encodes: every array's length matches its count.
+        assert!(tma_lcmtypes::Message::encode(&fb).is_ok());
 
-        let fb = feedback(7, 4, &Ok(Verdict::Free { closest_m: 0.2 }), 1.0);
+        let free = Checked {
+            conflicts: vec![],
+            closest_m: 0.2,
+        };
+        let fb = feedback(7, 4, &Ok(free), 1.0);
         assert!(fb.collision_free && fb.round == -1 && fb.min_distance_m == 0.2);
+        assert_eq!((fb.num_conflicts, fb.conflicts.len()), (0, 0));
 
         let e = GmpError::Planning {
             arm: "left".into(),

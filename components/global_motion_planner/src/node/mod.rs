@@ -13,12 +13,14 @@
 //!
 //! Executing a plan is `crate::execution`.
 //!
-//! [`run`] learns tasks from `TMA_TASK_REQUEST` (by
-//! `request_id`), answers `TMA_SEQUENCE` candidates with
-//! `TMA_SEQUENCE_FEEDBACK`, and plans, publishes and executes final
-//! sequences, reporting in `TMA_TASK_STATUS`. Motions come from the motion
-//! planner processes ([`BusPlanner`], cached per task); bad bus input and
-//! missing peers are errors in the replies, never panics or hangs.
+//! [`run`] learns tasks from `TMA_TASK_REQUEST` (by `request_id`), answers
+//! `TMA_SEQUENCE` candidates with `TMA_SEQUENCE_FEEDBACK` (every conflict
+//! with its round motions and context,
+//! [`crate::verify::conflicts::check_task`]), and plans, publishes and
+//! executes final sequences, reporting in `TMA_TASK_STATUS`. Motions come
+//! from the motion planner processes ([`BusPlanner`], cached per task); bad
+//! bus input and missing peers are errors in the replies, never panics or
+//! hangs.
 //!
 //! A task that will move the arms is refused at once (`STATE_FAILED`, the
 //! bridge's reason) when the latest `ARM_STATUS_<ARM>` and heartbeats say a
@@ -42,8 +44,8 @@ use crate::node::readiness::BridgeReadiness;
 use crate::node::task_request::{parse_task, sequence_of, TaskSpec};
 use crate::planner::cache::CachedPlanner;
 use crate::strategy::plan_sequence::plan_sequence;
+use crate::verify::conflicts::check_task;
 use crate::verify::summary::PlanSummary;
-use crate::verify::verify_sequence;
 use std::collections::HashMap;
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
@@ -296,13 +298,13 @@ fn candidate(lcm: &Lcm, cell: &Cell, task: &mut Task, seq: &tma::Sequence) {
     let fb = match sequence_of(cell, &task.spec, seq) {
         Err(e) => feedback_error(seq.request_id, seq.iteration, &e.to_string()),
         Ok(s) => {
-            let verdict = verify_sequence(cell, &s, &task.planner);
+            let checked = check_task(cell, &s, &task.planner);
             let ms = began.elapsed().as_secs_f64() * 1e3;
             task.planning_ms += ms;
-            feedback(seq.request_id, seq.iteration, &verdict, ms)
+            feedback(seq.request_id, seq.iteration, &checked, ms)
         }
     };
-    tracing::info!(request_id = seq.request_id, iteration = seq.iteration, free = fb.collision_free, check_ms = fb.check_ms, error = %fb.error, "candidate verified");
+    tracing::info!(request_id = seq.request_id, iteration = seq.iteration, free = fb.collision_free, conflicts = fb.num_conflicts, check_ms = fb.check_ms, error = %fb.error, "candidate verified");
     let _ = publish_logged(lcm, channels::SEQUENCE_FEEDBACK, &fb);
 }
 

@@ -52,6 +52,18 @@ impl Goal<'_> {
 }
 
 /// A per-arm motion planner as the GMP uses it.
+///
+/// **Scene contract.** The same query gives the same trajectory, a motion
+/// to a piece's pick or place ends at a configuration that depends on the
+/// goal only (not on `from`), and
+/// `plan(arm, from, goal, scene)` is exactly `plan(arm, from, goal, bare)`,
+/// where `bare` is `scene` without its pieces (the same `carrying`),
+/// whenever that trajectory is clear of `scene`'s pieces by the planner's
+/// own check, a distance test per piece (so clear of a scene is clear of
+/// each of its pieces). Pieces out of the way never change a motion: the
+/// conflict keys of [`crate::verify::conflicts`] rely on it.
+/// `tma-motion-planner` keeps it (its transfers), and so does
+/// [`simple::SimplePlanner`], which ignores pieces.
 pub trait ArmPlanner {
     /// A trajectory of `arm` from rest at `from` to rest at `goal`, starting
     /// at t = 0, clear of `scene` (the pieces on the table; whether the arm

@@ -14,7 +14,10 @@ const VERTICAL_STEPS: usize = 4;
 /// Reference planner: IK waypoints (lift straight up from a grasp, above the
 /// target, straight down to the target) joined by the cell's rest-to-rest cubics at the cell's
 /// velocity and acceleration scalings. Checks no obstacles between waypoints
-/// and ignores the scene's pieces (the real motion planner does not).
+/// and ignores the scene's pieces (the real motion planner does not), so it
+/// keeps the scene contract of [`ArmPlanner`] trivially. A target's grasp is
+/// solved from home, as the motion planner's, so a motion depends on its
+/// start and goal only, never on the motions before it.
 #[derive(Clone, Copy, Debug)]
 pub struct SimplePlanner<'c> {
     /// The cell.
@@ -115,10 +118,9 @@ impl ArmPlanner for SimplePlanner<'_> {
         let c = self.cell;
         let mut way = vec![*from];
         way.extend(self.lift(arm, from, goal)?);
-        let seed = way[way.len() - 1];
         match goal {
-            Goal::Pick(p) => way.extend(self.grasp(arm, &p.pick, &seed, goal)?),
-            Goal::Place(p) => way.extend(self.grasp(arm, &p.place, &seed, goal)?),
+            Goal::Pick(p) => way.extend(self.grasp(arm, &p.pick, &arm.home, goal)?),
+            Goal::Place(p) => way.extend(self.grasp(arm, &p.place, &arm.home, goal)?),
             Goal::Home => way.push(arm.home),
             Goal::Joints(q) => way.push(*q),
         }
@@ -128,5 +130,44 @@ impl ArmPlanner for SimplePlanner<'_> {
             traj = traj.then(&arm.point_to_point(&w[0], &w[1], vs, acc));
         }
         Ok(traj)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{sequence, Sharing};
+
+    #[test]
+    fn a_motion_to_a_piece_ends_where_its_goal_says_from_anywhere() {
+        let cell = match Cell::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models")) {
+            Ok(c) => c,
+            Err(e) => panic!("{e}"),
+        };
+        let planner = SimplePlanner::new(&cell);
+        let Some(seq) = sequence(&cell, 6, 3, Sharing::Nearest) else {
+            panic!("no task")
+        };
+        let (arm, pieces) = (&cell.arms[0], &seq.per_arm[0]);
+        let plan = |from: &JointVector, goal: Goal| match planner.plan(
+            arm,
+            from,
+            &goal,
+            &Scene::default(),
+        ) {
+            Ok(t) => t,
+            Err(e) => panic!("{e}"),
+        };
+        let target = &pieces[0];
+        let direct = plan(&arm.home, Goal::Pick(target));
+        assert_eq!(direct.start(), arm.home);
+        for other in &pieces[1..] {
+            let at_pick = plan(&arm.home, Goal::Pick(other)).end();
+            let at_place = plan(&at_pick, Goal::Place(other)).end();
+            for from in [at_pick, at_place] {
+                let t = plan(&from, Goal::Pick(target));
+                assert_eq!((t.start(), t.end()), (from, direct.end()));
+            }
+        }
     }
 }

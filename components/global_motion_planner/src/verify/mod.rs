@@ -16,9 +16,15 @@
 //! of a collision is [`PredictedCollision`], in process and in every report;
 //! on the bus it becomes `sequence_feedback_t` (`crate::node::messages`).
 //!
+//! [`conflicts`]: what CR-BILP asks — every colliding round as a
+//! [`conflicts::Conflict`], with the round motions and the pieces it
+//! depends on, so the task planner can cut every sequence in which it recurs
+//! ([`conflicts::check_sequence`], [`conflicts::check_task`]).
+//!
 //! [`summary`]: [`summary::PlanSummary`], the JSON of a verified plan with
 //! its predicted collisions and how each was resolved.
 
+pub mod conflicts;
 pub mod pieces;
 pub mod summary;
 
