@@ -4,10 +4,11 @@
 //!
 //! `TP_PIECES=4 TP_BILP=1 cargo run --release -p tma-task-planner --example solve_time_profile`;
 //! also `TP_ARMS=k` (default 2), `TP_MAKESPAN=1` (makespan objective),
-//! `TP_PRESOLVE_OFF=1` (no HiGHS presolve), `TP_LAZY=1` (lazy subtour cuts).
+//! `TP_PRESOLVE_OFF=1` (no HiGHS presolve), `TP_LAZY=1` (lazy subtour cuts),
+//! `TP_POSITIONS=1` (the position-indexed formulation).
 
 use tma_task_planner::synthetic::SyntheticCell;
-use tma_task_planner::{bilp, rbilp, Objective, Options, PlanError, Subtours};
+use tma_task_planner::{bilp, rbilp, Formulation, Objective, Options, PlanError, Subtours};
 
 fn main() -> Result<(), PlanError> {
     let n: usize = std::env::var("TP_PIECES")
@@ -25,6 +26,9 @@ fn main() -> Result<(), PlanError> {
     o.solver.presolve = std::env::var("TP_PRESOLVE_OFF").is_err();
     if std::env::var("TP_LAZY").is_ok() {
         o.solver.subtours = Subtours::Lazy;
+    }
+    if std::env::var("TP_POSITIONS").is_ok() {
+        o.solver.formulation = Formulation::Positions;
     }
     let reps = if n > 12 { 2 } else { 7 };
     let cell = SyntheticCell::with_arms(arms);

@@ -71,11 +71,13 @@ fn bench_with(
 
 /// CR-BILP with an oracle that rejects the first `colliding` sequences: the
 /// no-good cuts go into the one HiGHS model, so this is one build and
-/// `colliding + 1` solves (fewer when the task has fewer sequences). An
+/// `colliding + 1` solves (fewer when the task has fewer sequences); no
+/// repair checks (they would be the oracle's next sequences). An
 /// instance whose feasible space or count fails is the benchmark's set-up
 /// error ([`Bench::from_setup`]), reported under its name.
 fn crbilp_bench(name: &'static str, what: &'static str, pieces: usize, colliding: usize) -> Bench {
-    let options = Options::default();
+    let mut options = Options::default();
+    options.limits.repairs = 0;
     let problems: Result<Vec<(Problem, usize)>, String> = instances(2, pieces)
         .into_iter()
         .enumerate()
@@ -98,13 +100,13 @@ fn crbilp_bench(name: &'static str, what: &'static str, pieces: usize, colliding
                 if checks > colliding {
                     return CollisionVerdict::Free;
                 }
-                CollisionVerdict::Collision(Collision {
-                    round: 0,
-                    arms: ("arm0".into(), "arm1".into()),
-                    time_s: 0.0,
-                    min_distance_m: 0.0,
-                    links: ("link_7".into(), "link_7".into()),
-                })
+                CollisionVerdict::Collision(vec![Collision::unkeyed(
+                    0,
+                    ("arm0".into(), "arm1".into()),
+                    0.0,
+                    0.0,
+                    ("link_7".into(), "link_7".into()),
+                )])
             };
             match std::hint::black_box(crbilp(pb, &options, &mut oracle)) {
                 Ok(plan) if plan.iterations == *expected => {}

@@ -1,20 +1,84 @@
 //! CR-BILP: R-BILP in a loop with a collision oracle (the GMP in the
-//! running system). Solve, check; on a collision add the no-good cut that
-//! removes exactly that sequence and solve again; stop at the first
-//! collision-free sequence. When the iteration or wall-time limit is spent,
-//! or no sequence is left, return the first (R-BILP) sequence flagged as
-//! colliding. With [`Objective::Makespan`](crate::problem::Objective::Makespan)
-//! the loop runs over the makespan MILP instead. The oracle's interface is
-//! in `oracle.rs`; the options, the [`Plan`] and the MILP behind the loop
-//! (`SequenceModel`) in `planner.rs`, which this file builds on.
+//! running system), as a logic-based Benders loop. Solve, check; for every
+//! collision the oracle reports add the conflict cut (`conflict.rs`), which
+//! excludes every sequence in which the same round motions meet again, and
+//! solve again on the same HiGHS model; stop at the first collision-free
+//! MILP optimum. A collision without a usable key cuts only its sequence
+//! (the paper's no-good cut). With [`CrLimits::repairs`](crate::CrLimits),
+//! each solve is followed by checks of nearby sequences that avoid every
+//! known conflict (`incumbent::repair`): they teach conflicts without a solve
+//! each, and a collision-free one is the next solve's start (the answer is
+//! still the MILP's proven optimum). When the cuts leave no sequence, that
+//! proves no collision-free sequence exists in this space; then, or when
+//! the iteration or wall-time guard is spent, return the first (R-BILP)
+//! sequence flagged as colliding. The loop runs on the position-indexed
+//! MILP (rounds are what conflicts are about), for the total and the
+//! makespan objective. The oracle's interface is in `oracle.rs`; the
+//! options, the [`Plan`] and the MILP (`SequenceModel`) in `planner.rs`.
 
+use crate::conflict::Conflict;
 use crate::error::PlanError;
-use crate::oracle::{CollisionOracle, CollisionVerdict};
+use crate::incumbent::repair;
+use crate::oracle::{Collision, CollisionOracle, CollisionVerdict};
 use crate::planner::{ms, wrap, Algorithm, Options, Plan, SequenceModel, Timings};
-use crate::problem::{Metric, Problem};
+use crate::problem::{Metric, Objective, Problem};
 use crate::sequence::Sequence;
 use crate::space::Space;
+use std::collections::HashSet;
 use std::time::{Duration, Instant};
+
+/// What the loop has learnt: the cuts in the model and the record of them.
+struct Learnt {
+    model: SequenceModel,
+    /// Conflicts cut, in indices.
+    conflicts: Vec<Conflict>,
+    /// Sequences cut one by one (collisions without a usable key).
+    excluded: Vec<Vec<Vec<usize>>>,
+    /// Every collision reported.
+    collisions: Vec<Collision>,
+    /// Sequences the oracle found collision-free.
+    free: HashSet<Vec<Vec<usize>>>,
+}
+
+impl Learnt {
+    /// Cuts what `found` (the collisions of `orders`) teaches: a conflict
+    /// cut per collision whose key describes `orders`, else the sequence.
+    fn learn(
+        &mut self,
+        problem: &Problem,
+        orders: &[Vec<usize>],
+        found: Vec<Collision>,
+    ) -> Result<(), PlanError> {
+        let mut cut_this = false;
+        for c in &found {
+            // A key that does not describe the sequence checked (or none)
+            // cannot be trusted with more than it.
+            let Ok(key) = Conflict::from_collision(problem, c) else {
+                continue;
+            };
+            if key.holds(orders) && self.model.cut(&key)? {
+                self.conflicts.push(key);
+                cut_this = true;
+            }
+        }
+        if !cut_this {
+            self.model.exclude(orders)?;
+            self.excluded.push(orders.to_vec());
+        }
+        self.collisions.extend(found);
+        Ok(())
+    }
+
+    /// How many learnt cuts `orders` violate.
+    fn violations(&self, orders: &[Vec<usize>]) -> usize {
+        self.conflicts.iter().filter(|c| c.holds(orders)).count()
+            + self
+                .excluded
+                .iter()
+                .filter(|e| e.as_slice() == orders)
+                .count()
+    }
+}
 
 /// Runs CR-BILP (reachability; time metric unless [`Options::metric`] says
 /// otherwise). See the module doc.
@@ -30,49 +94,102 @@ pub fn crbilp(
     let metric = o.metric.unwrap_or(Metric::Time);
     problem.validate(metric, true)?;
     let space = Space::new(problem, true, o.balance)?;
-    let mut model = SequenceModel::build(problem, metric, &space, o)?;
+    let mut learnt = Learnt {
+        model: SequenceModel::build_for_conflicts(problem, metric, &space, o)?,
+        conflicts: Vec::new(),
+        excluded: Vec::new(),
+        collisions: Vec::new(),
+        free: HashSet::new(),
+    };
     timings.sequence_ms += ms(t);
+    let repairs =
+        if o.objective == Objective::Total && problem.num_pieces() >= o.limits.repair_from_pieces {
+            o.limits.repairs
+        } else {
+            0
+        };
+    let max_iterations = o.limits.max_iterations.max(1);
     let mut first: Option<Vec<Vec<usize>>> = None;
-    let mut collisions = Vec::new();
-    let mut iterations = 0;
-    while iterations < o.limits.max_iterations.max(1) && (iterations == 0 || start.elapsed() < wall)
-    {
-        let t = Instant::now();
-        let solved = model.solve()?;
-        timings.sequence_ms += ms(t);
-        let Some(orders) = solved else { break };
-        iterations += 1;
-        let seq = Sequence::from_orders(problem, orders.clone());
+    let mut iteration_ms = Vec::new();
+    let (mut iterations, mut exhausted) = (0, false);
+    let mut learn_ms = 0.0;
+    // One oracle call; `Some(true)` free, `Some(false)` collides (learnt).
+    let mut check = |orders: &[Vec<usize>],
+                     learnt: &mut Learnt,
+                     timings: &mut Timings,
+                     iterations: &mut usize|
+     -> Result<bool, PlanError> {
+        *iterations += 1;
+        let seq = Sequence::from_orders(problem, orders.to_vec());
         let t = Instant::now();
         let verdict = oracle.check(&seq);
         timings.collision_check_ms += ms(t);
         match verdict {
             CollisionVerdict::Free => {
-                let mut plan = wrap(problem, Algorithm::CrBilp, metric, o, &space, orders);
-                (plan.iterations, plan.timings) = (iterations, timings);
-                plan.collision_free = Some(true);
-                plan.collisions = collisions;
-                return Ok(plan);
+                learnt.free.insert(orders.to_vec());
+                Ok(true)
             }
-            CollisionVerdict::Collision(c) => {
-                collisions.push(c);
+            CollisionVerdict::Collision(found) => {
                 let t = Instant::now();
-                model.exclude(&orders)?;
+                learnt.learn(problem, orders, found)?;
                 timings.sequence_ms += ms(t);
-                first.get_or_insert(orders);
+                Ok(false)
             }
-            CollisionVerdict::Unavailable { reason } => {
-                return Err(PlanError::Oracle {
-                    iteration: iterations,
-                    reason,
-                })
+            CollisionVerdict::Unavailable { reason } => Err(PlanError::Oracle {
+                iteration: *iterations,
+                reason,
+            }),
+        }
+    };
+    let mut answer = None;
+    while iterations < max_iterations && (iterations == 0 || start.elapsed() < wall) {
+        let t = Instant::now();
+        let solved = learnt.model.solve()?;
+        let solve_ms = ms(t);
+        timings.sequence_ms += solve_ms;
+        iteration_ms.push(std::mem::take(&mut learn_ms) + solve_ms);
+        let Some(orders) = solved else {
+            exhausted = true;
+            break;
+        };
+        first.get_or_insert(orders.clone());
+        if learnt.free.contains(&orders)
+            || check(&orders, &mut learnt, &mut timings, &mut iterations)?
+        {
+            answer = Some(orders);
+            break;
+        }
+        let mut from = orders;
+        for round in 0..repairs {
+            if iterations >= max_iterations {
+                break;
             }
+            let t = Instant::now();
+            let near = repair(
+                problem,
+                metric,
+                &space,
+                &from,
+                &|x: &[Vec<usize>]| learnt.violations(x),
+                (iterations * 31 + round) as u64,
+            );
+            learn_ms += ms(t);
+            let Some(near) = near else { break };
+            if check(&near, &mut learnt, &mut timings, &mut iterations)? {
+                learnt.model.offer(&near);
+                break;
+            }
+            from = near;
         }
     }
-    let orders = first.ok_or(PlanError::Infeasible)?;
+    timings.sequence_ms += learn_ms;
+    let free = answer.is_some();
+    let orders = answer.or(first).ok_or(PlanError::Infeasible)?;
     let mut plan = wrap(problem, Algorithm::CrBilp, metric, o, &space, orders);
     (plan.iterations, plan.timings) = (iterations, timings);
-    plan.collision_free = Some(false);
-    plan.collisions = collisions;
+    plan.collision_free = Some(free);
+    plan.conflict_cuts = learnt.conflicts.len();
+    plan.collisions = learnt.collisions;
+    (plan.exhausted, plan.iteration_ms) = (exhausted && !free, iteration_ms);
     Ok(plan)
 }

@@ -33,9 +33,9 @@ pub fn plan(
         result.timings.collision_check_ms = ms(t);
         match verdict {
             CollisionVerdict::Free => result.collision_free = Some(true),
-            CollisionVerdict::Collision(c) => {
+            CollisionVerdict::Collision(found) => {
                 result.collision_free = Some(false);
-                result.collisions.push(c);
+                result.collisions.extend(found);
             }
             CollisionVerdict::Unavailable { reason } => {
                 return Err(PlanError::Oracle {

@@ -25,12 +25,18 @@ pub(crate) fn route_cost(t: &CostTable, order: &[usize]) -> f64 {
     t.cost(Arc::HomeToPick(first)) + moves + links + t.cost(Arc::PlaceToHome(last))
 }
 
-/// The search state: per-arm orders and their route costs.
+/// How many known conflicts (or excluded sequences) per-arm orders contain.
+pub(crate) type Violations<'a> = &'a dyn Fn(&[Vec<usize>]) -> usize;
+
+/// The search state: per-arm orders and their route costs; with a
+/// penalty, fewer violations come first and the cost second.
 struct Search<'a> {
     tables: Vec<&'a CostTable>,
     space: &'a Space,
     orders: Vec<Vec<usize>>,
     costs: Vec<f64>,
+    penalty: Option<Violations<'a>>,
+    violations: usize,
 }
 
 /// Improvements smaller than this are noise, not progress (guards loops).
@@ -39,6 +45,40 @@ const EPS: f64 = 1e-9;
 impl Search<'_> {
     fn total(&self) -> f64 {
         self.costs.iter().sum()
+    }
+
+    /// Applies the move that gives arms `changes` (arm, order, its cost)
+    /// when it lowers the violations, or keeps them and lowers the cost.
+    fn try_move(&mut self, changes: &[(usize, &[usize], f64)]) -> bool {
+        let old: f64 = changes.iter().map(|(k, _, _)| self.costs[*k]).sum();
+        let new: f64 = changes.iter().map(|(_, _, c)| c).sum();
+        let v = match self.penalty {
+            None => 0,
+            Some(f) => {
+                let mut cand = self.orders.clone();
+                for (k, o, _) in changes {
+                    cand[*k] = o.to_vec();
+                }
+                f(&cand)
+            }
+        };
+        if v < self.violations || (v == self.violations && new < old - EPS) {
+            for (k, o, c) in changes {
+                self.orders[*k] = o.to_vec();
+                self.costs[*k] = *c;
+            }
+            self.violations = v;
+            return true;
+        }
+        false
+    }
+
+    /// Recomputes every arm's cost and the violations after a jump.
+    fn reset(&mut self) {
+        for k in 0..self.orders.len() {
+            self.costs[k] = route_cost(self.tables[k], &self.orders[k]);
+        }
+        self.violations = self.penalty.map_or(0, |f| f(&self.orders));
     }
 
     fn fits(&self, k: usize, extra: usize) -> bool {
@@ -94,7 +134,11 @@ impl Search<'_> {
                         {
                             continue;
                         }
-                        let base = if to == from { &rest } else { &self.orders[to] };
+                        let base = if to == from {
+                            rest.clone()
+                        } else {
+                            self.orders[to].clone()
+                        };
                         for rev in [false, true].into_iter().take(if len > 1 { 2 } else { 1 }) {
                             for pos in 0..=base.len() {
                                 let mut o = base.clone();
@@ -104,18 +148,12 @@ impl Search<'_> {
                                 }
                                 o.splice(pos..pos, g);
                                 let c = route_cost(self.tables[to], &o);
-                                let (old, new) = if to == from {
-                                    (self.costs[from], c)
+                                let moved = if to == from {
+                                    self.try_move(&[(to, &o, c)])
                                 } else {
-                                    (self.costs[from] + self.costs[to], c + rest_cost)
+                                    self.try_move(&[(from, &rest, rest_cost), (to, &o, c)])
                                 };
-                                if new < old - EPS {
-                                    if to != from {
-                                        self.orders[from] = rest;
-                                        self.costs[from] = rest_cost;
-                                    }
-                                    self.orders[to] = o;
-                                    self.costs[to] = c;
+                                if moved {
                                     return true;
                                 }
                             }
@@ -140,8 +178,7 @@ impl Search<'_> {
                         if a == b {
                             oa.swap(x, y);
                             let c = route_cost(self.tables[a], &oa);
-                            if c < self.costs[a] - EPS {
-                                (self.orders[a], self.costs[a]) = (oa, c);
+                            if self.try_move(&[(a, &oa, c)]) {
                                 return true;
                             }
                             continue;
@@ -153,9 +190,7 @@ impl Search<'_> {
                             route_cost(self.tables[a], &oa),
                             route_cost(self.tables[b], &ob),
                         );
-                        if ca + cb < self.costs[a] + self.costs[b] - EPS {
-                            (self.orders[a], self.costs[a]) = (oa, ca);
-                            (self.orders[b], self.costs[b]) = (ob, cb);
+                        if self.try_move(&[(a, &oa, ca), (b, &ob, cb)]) {
                             return true;
                         }
                     }
@@ -170,8 +205,7 @@ impl Search<'_> {
                     let mut o = self.orders[k].clone();
                     o[s..=e].reverse();
                     let c = route_cost(self.tables[k], &o);
-                    if c < self.costs[k] - EPS {
-                        (self.orders[k], self.costs[k]) = (o, c);
+                    if self.try_move(&[(k, &o, c)]) {
                         return true;
                     }
                 }
@@ -200,9 +234,7 @@ impl Search<'_> {
             let pos = rng.gen_range(0..=self.orders[to].len());
             self.orders[to].insert(pos, i);
         }
-        for k in 0..self.orders.len() {
-            self.costs[k] = route_cost(self.tables[k], &self.orders[k]);
-        }
+        self.reset();
     }
 }
 
@@ -225,6 +257,8 @@ pub(crate) fn total_incumbents(
         space,
         orders: vec![Vec::new(); kk],
         costs: vec![0.0; kk],
+        penalty: None,
+        violations: 0,
     };
     if !s.construct() {
         return Vec::new();
@@ -244,14 +278,51 @@ pub(crate) fn total_incumbents(
             best = (s.total(), s.orders.clone());
         } else {
             s.orders = best.1.clone();
-            for k in 0..kk {
-                s.costs[k] = route_cost(s.tables[k], &s.orders[k]);
-            }
+            s.reset();
         }
     }
     pool.sort_by(|a, b| a.0.total_cmp(&b.0));
     pool.truncate(POOL);
     pool.into_iter().map(|(_, o)| o).collect()
+}
+
+/// A sequence of `space` near `start` that violates nothing, by the same
+/// local search with the violations first and the total second (a few
+/// seeded perturbations when it sticks); `None` when it finds none. CR-BILP
+/// checks it, so known conflicts are harvested without a MILP solve, and a
+/// collision-free one becomes the MILP's start.
+pub(crate) fn repair(
+    problem: &Problem,
+    metric: Metric,
+    space: &Space,
+    start: &[Vec<usize>],
+    violations: Violations<'_>,
+    seed: u64,
+) -> Option<Vec<Vec<usize>>> {
+    let kk = space.num_arms();
+    let mut s = Search {
+        tables: (0..kk).map(|k| problem.table(k, metric)).collect(),
+        space,
+        orders: start.to_vec(),
+        costs: vec![0.0; kk],
+        penalty: Some(violations),
+        violations: 0,
+    };
+    s.reset();
+    s.descend();
+    let mut best = (s.violations, s.total(), s.orders.clone());
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for _ in 0..space.num_pieces() {
+        if best.0 == 0 {
+            break;
+        }
+        s.perturb(&mut rng);
+        s.descend();
+        if (s.violations, s.total()) < (best.0, best.1) {
+            best = (s.violations, s.total(), s.orders.clone());
+        }
+    }
+    (best.0 == 0).then_some(best.2)
 }
 
 #[cfg(test)]

@@ -6,8 +6,9 @@
 //! * [`bilp`] — distance objective, no reachability; the result is flagged
 //!   `valid = false` when an arm got a piece it cannot reach.
 //! * [`rbilp`] — time objective with reachability (HiGHS MILP).
-//! * [`crbilp()`] — R-BILP in a loop with a [`CollisionOracle`]: no-good cut
-//!   per colliding sequence, stop at the first collision-free one.
+//! * [`crbilp()`] — R-BILP in a loop with a [`CollisionOracle`]: a conflict
+//!   cut per reported collision (every sequence with the same round motions),
+//!   stop at the first collision-free sequence or the proof that none exists.
 //! * [`baseline`] — BSEQ, WSEQ, RSEQ by enumerating every feasible sequence
 //!   ([`enumerate`] has the count and N random draws).
 //! * [`plan`] — dispatch on an [`Algorithm`]: what the TP process and
@@ -22,6 +23,7 @@
 #![warn(missing_docs)]
 
 mod bench;
+mod conflict;
 pub mod crbilp;
 mod dispatch;
 pub mod enumerate;
@@ -43,6 +45,8 @@ pub mod synthetic;
 mod validate;
 
 #[cfg(test)]
+mod conflict_proptests;
+#[cfg(test)]
 mod proptests;
 #[cfg(test)]
 mod test_problems;
@@ -52,7 +56,7 @@ pub use crbilp::crbilp;
 pub use dispatch::plan;
 pub use error::{PlanError, UnreachableSide};
 pub use milp::{Formulation, SolverOptions, Subtours};
-pub use oracle::{Collision, CollisionOracle, CollisionVerdict};
+pub use oracle::{Collision, CollisionOracle, CollisionVerdict, PieceCondition, RoundMotionKey};
 pub use planner::{baseline, bilp, rbilp, Algorithm, Baseline, CrLimits, Options, Plan, Timings};
 pub use problem::{Arc, ArmInput, CostTable, Metric, Node, Objective, PieceId, Problem, Reach};
 pub use sequence::{ArmPlan, Move, Round, RoundTask, Sequence};

@@ -16,7 +16,9 @@
 //!      + Σ_ij w_kijr·c(D_i,P_j) + Σ_i e_kir·c(D_i,H).
 //! Symmetry: none between arms (different bases); contiguity fixes positions.
 
+use crate::conflict::Conflict;
 use crate::error::PlanError;
+use crate::incumbent::total_incumbents;
 use crate::milp::{is_set, Milp, SolverOptions};
 use crate::problem::{Arc, Metric, Problem};
 use crate::space::Space;
@@ -27,9 +29,20 @@ pub(crate) struct MakespanModel {
     milp: Milp,
     /// `z[k][i][r]`.
     z: Vec<Vec<Vec<Option<Col>>>>,
+    /// `w[k][j][i][r]`: piece j at r−1, then i at r (conflict cuts read it).
+    w: Vec<Vec<Vec<Vec<Option<Col>>>>>,
+    /// `e[k][i][r]`: piece i at r is arm k's last.
+    e: Vec<Vec<Vec<Option<Col>>>>,
     /// The LP relaxation is still to be tried (total only: the makespan's
     /// maxima keep its LP fractional, measured, so it would only cost a solve).
     try_relaxation: bool,
+    /// It minimises the total (else the makespan).
+    total: bool,
+    /// Number of columns.
+    num_cols: usize,
+    /// Total only: MIP starts, best first ([`total_incumbents`]); a cut drops
+    /// those it excludes, and the first left is offered before each solve.
+    incumbents: Vec<(Vec<Vec<usize>>, Vec<f64>)>,
 }
 
 impl MakespanModel {
@@ -126,11 +139,43 @@ impl MakespanModel {
                 }
             }
         }
-        Ok(Self {
+        let num_cols = pb.num_cols();
+        let mut model = Self {
             milp: Milp::new(pb, options)?,
             z,
+            w,
+            e,
             try_relaxation: total,
-        })
+            total,
+            num_cols,
+            incumbents: Vec::new(),
+        };
+        if total {
+            model.incumbents = total_incumbents(problem, metric, space)
+                .into_iter()
+                .filter_map(|o| model.values(&o).map(|v| (o, v)))
+                .collect();
+        }
+        Ok(model)
+    }
+
+    /// The z, w and e values of a sequence of the model's space (the maxima
+    /// m_r left at 0, so a feasible point of the total only); `None` when it
+    /// uses a column the model does not have.
+    pub fn values(&self, orders: &[Vec<usize>]) -> Option<Vec<f64>> {
+        let mut x = vec![0.0; self.num_cols];
+        for (k, o) in orders.iter().enumerate() {
+            for (r, &i) in o.iter().enumerate() {
+                x[self.z.get(k)?.get(i)?.get(r).copied().flatten()?.index()] = 1.0;
+                if r > 0 {
+                    x[self.w[k][o[r - 1]][i][r]?.index()] = 1.0;
+                }
+                if r + 1 == o.len() {
+                    x[self.e[k][i][r]?.index()] = 1.0;
+                }
+            }
+        }
+        Some(x)
     }
 
     /// Solves; `Ok(None)` when no sequence is left, else per-arm orders.
@@ -152,6 +197,9 @@ impl MakespanModel {
             if integral {
                 return Ok(Some(self.read(&x)));
             }
+        }
+        if let Some((_, values)) = self.incumbents.first() {
+            self.milp.set_start(values)?;
         }
         let Some(x) = self.milp.solve()? else {
             return Ok(None);
@@ -178,6 +226,7 @@ impl MakespanModel {
     /// z_kir ≤ p − 1 (every piece is placed once, so any other solution
     /// differs in at least one of them).
     pub fn exclude(&mut self, orders: &[Vec<usize>]) -> Result<(), PlanError> {
+        self.incumbents.retain(|(o, _)| o != orders);
         let mut terms = Vec::new();
         for (k, o) in orders.iter().enumerate() {
             for (r, &i) in o.iter().enumerate() {
@@ -193,4 +242,104 @@ impl MakespanModel {
         self.milp
             .add_row(f64::NEG_INFINITY, terms.len() as f64 - 1.0, &terms)
     }
+
+    /// Adds the cuts excluding every sequence that contains `conflict`, one
+    /// row per round it can happen in ([`MakespanModel::conflict_row`]).
+    /// Returns false (and adds nothing) when no sequence of the model can
+    /// contain it.
+    pub fn cut_conflict(&mut self, conflict: &Conflict) -> Result<bool, PlanError> {
+        let rows: Vec<_> = conflict
+            .rounds(self.rounds())
+            .filter_map(|r| self.conflict_row(conflict, r))
+            .collect();
+        self.incumbents.retain(|(o, _)| !conflict.holds(o));
+        for (terms, upper) in &rows {
+            self.milp.add_row(f64::NEG_INFINITY, *upper, terms)?;
+        }
+        Ok(!rows.is_empty())
+    }
+
+    /// Offers `orders` (a sequence of the space that no cut excludes) as the
+    /// first MIP start; total only (the makespan's maxima are not set).
+    pub fn offer(&mut self, orders: &[Vec<usize>]) {
+        if !self.total {
+            return;
+        }
+        if let Some(v) = self.values(orders) {
+            self.incumbents.insert(0, (orders.to_vec(), v));
+        }
+    }
+
+    /// The most rounds a sequence of the model has.
+    fn rounds(&self) -> usize {
+        self.z.iter().flatten().map(Vec::len).max().unwrap_or(0)
+    }
+
+    /// The row Σ terms ≤ upper of a conflict cut in round `r`: the sum of its literals ≤
+    /// their number − 1. Literals, each 0 or 1 at an integral z: an arm's
+    /// round-r motion is z_kir (r = 0) or w_kair (from a), with e_kir (home)
+    /// or z_kir − e_kir (not); standing still is 1 − Σ_i z_kir; a piece
+    /// placed earlier is Σ_k Σ_{r'<r} z_kqr', picked later Σ_k Σ_{r'>r} z_kqr'.
+    /// `None` when no sequence of the model contains the conflict in round `r`.
+    pub fn conflict_row(&self, conflict: &Conflict, r: usize) -> Option<(Vec<(Col, f64)>, f64)> {
+        let mut terms: Vec<(Col, f64)> = Vec::new();
+        let (mut literals, mut constant) = (0.0, 0.0);
+        for m in &conflict.motions {
+            literals += 1.0;
+            let zk = self.z.get(m.arm)?;
+            let Some(i) = m.piece else {
+                constant += 1.0;
+                terms.extend(
+                    zk.iter()
+                        .filter_map(|zi| zi.get(r).copied().flatten())
+                        .map(|c| (c, -1.0)),
+                );
+                continue;
+            };
+            let z = zk.get(i)?.get(r).copied().flatten()?;
+            let e = self.e[m.arm][i][r]?;
+            match (r, m.from) {
+                (0, None) => terms.push((z, 1.0)),
+                (0, Some(_)) | (_, None) => return None,
+                (_, Some(a)) => terms.push((self.w[m.arm].get(a)?[i][r]?, 1.0)),
+            }
+            literals += 1.0;
+            if m.home {
+                terms.push((e, 1.0));
+            } else {
+                terms.extend([(z, 1.0), (e, -1.0)]);
+            }
+        }
+        for &(q, placed) in &conflict.context {
+            literals += 1.0;
+            let before = satisfies(placed, r);
+            let cols: Vec<Col> = self
+                .z
+                .iter()
+                .flat_map(|zk| zk.get(q).into_iter().flatten().enumerate())
+                .filter(|(rr, _)| before(*rr))
+                .filter_map(|(_, c)| *c)
+                .collect();
+            if cols.is_empty() {
+                return None;
+            }
+            terms.extend(cols.into_iter().map(|c| (c, 1.0)));
+        }
+        // A column may appear in two literals (z_ki0 twice): one term each.
+        terms.sort_by_key(|(c, _)| c.index());
+        let mut merged: Vec<(Col, f64)> = Vec::with_capacity(terms.len());
+        for (c, v) in terms {
+            match merged.last_mut() {
+                Some((last, sum)) if last.index() == c.index() => *sum += v,
+                _ => merged.push((c, v)),
+            }
+        }
+        merged.retain(|(_, v)| *v != 0.0);
+        Some((merged, literals - 1.0 - constant))
+    }
+}
+
+/// The rounds r' in which a piece satisfies a condition of round `r`.
+fn satisfies(placed: bool, r: usize) -> impl Fn(usize) -> bool {
+    move |rr| if placed { rr < r } else { rr > r }
 }

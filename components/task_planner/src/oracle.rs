@@ -1,12 +1,40 @@
 //! The collision oracle CR-BILP asks about each candidate sequence (the GMP
 //! in the running system, synthetic oracles in tests and benchmarks): the
-//! [`CollisionOracle`] trait, its [`CollisionVerdict`] and the first
-//! [`Collision`] it reports. Below both the planner and CR-BILP, which use it.
+//! [`CollisionOracle`] trait, its [`CollisionVerdict`] and the
+//! [`Collision`]s it reports, each with the key CR-BILP cuts on
+//! ([`RoundMotionKey`], [`PieceCondition`]). Below both the planner and
+//! CR-BILP, which use it.
 
+use crate::problem::PieceId;
 use crate::sequence::Sequence;
 use serde::Serialize;
 
-/// The first collision found when executing a sequence simultaneously.
+/// One arm's whole motion in one round: where it comes from, the piece it
+/// handles, and whether the round ends with the motion home.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize)]
+pub struct RoundMotionKey {
+    /// The arm's name.
+    pub arm: String,
+    /// The piece whose place it comes from; `None`: from home (round 0).
+    pub from: Option<PieceId>,
+    /// The piece it picks and places; `None`: it stands still at home.
+    pub piece: Option<PieceId>,
+    /// The round ends with the motion home (the arm's last piece).
+    pub home: bool,
+}
+
+/// Where a piece not handled in the conflict's round must be for the round
+/// motions to be planned the same (pieces on the table shape the paths).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub struct PieceCondition {
+    /// The piece.
+    pub piece: PieceId,
+    /// True: placed in an earlier round; false: picked in a later round.
+    pub placed: bool,
+}
+
+/// A collision found when executing a sequence simultaneously: the first
+/// contact of one round, and the key under which it recurs.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Collision {
     /// The round (0-based) in which it happens.
@@ -19,6 +47,33 @@ pub struct Collision {
     pub min_distance_m: f64,
     /// The colliding links, one per arm.
     pub links: (String, String),
+    /// Every arm's round motion the collision depends on: it recurs in each
+    /// sequence with these motions in this round and `context` holding.
+    /// Empty: unknown, and CR-BILP excludes only the sequence checked.
+    pub motions: Vec<RoundMotionKey>,
+    /// The conditions on the other pieces (empty: the motions depend on none).
+    pub context: Vec<PieceCondition>,
+}
+
+impl Collision {
+    /// A collision without a key (CR-BILP then cuts only the sequence).
+    pub fn unkeyed(
+        round: usize,
+        arms: (String, String),
+        time_s: f64,
+        min_distance_m: f64,
+        links: (String, String),
+    ) -> Self {
+        Self {
+            round,
+            arms,
+            time_s,
+            min_distance_m,
+            links,
+            motions: Vec::new(),
+            context: Vec::new(),
+        }
+    }
 }
 
 /// An oracle's answer about one sequence.
@@ -26,8 +81,8 @@ pub struct Collision {
 pub enum CollisionVerdict {
     /// Simultaneous execution is collision-free.
     Free,
-    /// The first collision.
-    Collision(Collision),
+    /// Every round's first collision, rounds in order (at least one).
+    Collision(Vec<Collision>),
     /// No verdict (e.g. the GMP did not answer in time): CR-BILP stops with
     /// [`PlanError::Oracle`](crate::error::PlanError::Oracle) rather than guess.
     Unavailable {

@@ -3,6 +3,7 @@
 //! interface. CR-BILP (`crbilp.rs`) builds on this file, and the dispatcher
 //! `plan` (`dispatch.rs`) on both, so the files depend one way.
 
+use crate::conflict::Conflict;
 use crate::enumerate::{self, DEFAULT_LIMIT};
 use crate::error::PlanError;
 use crate::makespan::MakespanModel;
@@ -70,8 +71,19 @@ impl Default for Options {
 /// CR-BILP's limits.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct CrLimits {
-    /// Most sequences solved and checked.
+    /// Most sequences checked: a guard (the cuts end the loop, with a
+    /// collision-free sequence or the proof that none exists).
     pub max_iterations: usize,
+    /// Total objective, from `repair_from_pieces` pieces on: after
+    /// each MILP solve, at most this many sequences near it that avoid every
+    /// known conflict are checked too (found by local search), so conflicts
+    /// are learnt without a solve each and a collision-free one becomes the
+    /// MILP's start. 0: one check per solve, the paper's loop.
+    pub repairs: usize,
+    /// Below this many pieces a MILP solve costs less than a check
+    /// (measured: ~1 ms against ~10 ms at 4 pieces), and only the MILP's
+    /// sequences are checked.
+    pub repair_from_pieces: usize,
     /// Wall-time budget of the whole loop; checked before each iteration.
     pub max_wall_s: f64,
 }
@@ -79,7 +91,9 @@ pub struct CrLimits {
 impl Default for CrLimits {
     fn default() -> Self {
         Self {
-            max_iterations: 100,
+            max_iterations: 1000,
+            repairs: 32,
+            repair_from_pieces: 7,
             max_wall_s: 120.0,
         }
     }
@@ -112,8 +126,16 @@ pub struct Plan {
     /// `None` where nothing was checked; for CR-BILP whether the returned
     /// sequence passed the oracle (false: the fallback, the first sequence).
     pub collision_free: Option<bool>,
-    /// The collisions the oracle reported, one per colliding iteration.
+    /// The collisions the oracle reported, every one of every iteration.
     pub collisions: Vec<Collision>,
+    /// CR-BILP: conflict cuts added (each excludes every sequence containing
+    /// one collision); collisions without a usable key cut their sequence only.
+    pub conflict_cuts: usize,
+    /// CR-BILP: the cuts left no sequence, which proves that no
+    /// collision-free sequence exists in this space (then the fallback).
+    pub exhausted: bool,
+    /// CR-BILP: the time of each MILP solve (with the cuts before it), ms.
+    pub iteration_ms: Vec<f64>,
     /// False when an arm got a piece it cannot reach (BILP only).
     pub valid: bool,
     /// The balance cap in force (`None`: none).
@@ -156,6 +178,23 @@ impl SequenceModel {
         })
     }
 
+    /// The model CR-BILP cuts conflicts in: positions unless the options
+    /// ask for routing explicitly (conflicts are about rounds, which only
+    /// the position-indexed model has; with routing CR-BILP can only cut
+    /// sequences one by one).
+    pub fn build_for_conflicts(
+        problem: &Problem,
+        metric: Metric,
+        space: &Space,
+        o: &Options,
+    ) -> Result<Self, PlanError> {
+        let mut o = *o;
+        if o.solver.formulation == Formulation::Auto {
+            o.solver.formulation = Formulation::Positions;
+        }
+        Self::build(problem, metric, space, &o)
+    }
+
     pub fn solve(&mut self) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
         match self {
             Self::Routing(m) => m.solve(),
@@ -167,6 +206,23 @@ impl SequenceModel {
         match self {
             Self::Routing(m) => m.exclude(orders),
             Self::Positions(m) => m.exclude(orders),
+        }
+    }
+
+    /// Offers a sequence no cut excludes as the next MIP start (positions,
+    /// total objective; otherwise ignored).
+    pub fn offer(&mut self, orders: &[Vec<usize>]) {
+        if let Self::Positions(m) = self {
+            m.offer(orders);
+        }
+    }
+
+    /// Cuts every sequence containing `conflict`; false when this model
+    /// cannot (routing) or no sequence of it contains the conflict.
+    pub fn cut(&mut self, conflict: &Conflict) -> Result<bool, PlanError> {
+        match self {
+            Self::Routing(_) => Ok(false),
+            Self::Positions(m) => m.cut_conflict(conflict),
         }
     }
 }
@@ -216,6 +272,9 @@ pub(crate) fn wrap(
         iterations: 0,
         collision_free: None,
         collisions: Vec::new(),
+        conflict_cuts: 0,
+        exhausted: false,
+        iteration_ms: Vec::new(),
         balance_cap: space.cap,
         feasible_sequences: None,
         timings: Timings::default(),

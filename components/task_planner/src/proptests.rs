@@ -141,13 +141,13 @@ fn ranked(pb: &Problem, objective: Objective) -> Vec<(f64, Vec<Vec<usize>>)> {
 }
 
 fn collision() -> CollisionVerdict {
-    CollisionVerdict::Collision(crate::Collision {
-        round: 0,
-        arms: ("arm0".into(), "arm1".into()),
-        time_s: 0.5,
-        min_distance_m: -0.01,
-        links: ("link_7".into(), "link_6".into()),
-    })
+    CollisionVerdict::Collision(vec![crate::Collision::unkeyed(
+        0,
+        ("arm0".into(), "arm1".into()),
+        0.5,
+        -0.01,
+        ("link_7".into(), "link_6".into()),
+    )])
 }
 
 /// CR-BILP against the best sequence the oracle accepts, for a predicate oracle.
@@ -163,6 +163,8 @@ fn crbilp_matches(
         objective,
         limits: CrLimits {
             max_iterations: 10_000,
+            repairs: 8,
+            repair_from_pieces: 7,
             max_wall_s: 60.0,
         },
         ..Options::default()
@@ -281,6 +283,8 @@ fn crbilp_stops_at_the_iteration_limit_with_the_first_sequence() {
     let options = Options {
         limits: CrLimits {
             max_iterations: 3,
+            repairs: 8,
+            repair_from_pieces: 7,
             max_wall_s: 60.0,
         },
         ..Options::default()
@@ -358,6 +362,8 @@ fn routing_crbilp_skips_exactly_the_forbidden_sequences() {
         });
         o.limits = CrLimits {
             max_iterations: 10_000,
+            repairs: 8,
+            repair_from_pieces: 7,
             max_wall_s: 60.0,
         };
         let p = rng.gen_range(2..=4);
@@ -370,13 +376,7 @@ fn routing_crbilp_skips_exactly_the_forbidden_sequences() {
             .collect();
         let mut oracle = |s: &Sequence| {
             if forbidden.contains(&s.orders) {
-                CollisionVerdict::Collision(crate::Collision {
-                    round: 0,
-                    arms: ("arm0".into(), "arm1".into()),
-                    time_s: 0.0,
-                    min_distance_m: -0.01,
-                    links: ("a".into(), "b".into()),
-                })
+                collision()
             } else {
                 CollisionVerdict::Free
             }

@@ -10,7 +10,7 @@
 //! * [`status`]: `TMA_TASK_STATUS` with the plan as JSON.
 
 use crate::matrices::{node_count, node_index, NodeMatrices, NodeSlot};
-use crate::oracle::{Collision, CollisionVerdict};
+use crate::oracle::{Collision, CollisionVerdict, PieceCondition, RoundMotionKey};
 use crate::planner::{Algorithm, Options, Plan};
 use crate::problem::{Metric, Objective};
 use crate::sequence::Sequence;
@@ -303,7 +303,9 @@ pub fn sequence_message(
     }
 }
 
-/// The GMP's feedback on one candidate as the oracle's verdict.
+/// The GMP's feedback on one candidate as the oracle's verdict: every
+/// `conflicts` entry with its key, or (from a GMP that sends none) the first
+/// collision's fields without one, which CR-BILP cuts as its sequence only.
 pub fn verdict_from_feedback(fb: &tma::SequenceFeedback) -> CollisionVerdict {
     if !fb.error.is_empty() {
         return CollisionVerdict::Unavailable {
@@ -313,13 +315,56 @@ pub fn verdict_from_feedback(fb: &tma::SequenceFeedback) -> CollisionVerdict {
     if fb.collision_free {
         return CollisionVerdict::Free;
     }
-    CollisionVerdict::Collision(Collision {
-        round: fb.round.max(0) as usize,
-        arms: (fb.arm_a.clone(), fb.arm_b.clone()),
-        time_s: fb.time_s,
-        min_distance_m: fb.min_distance_m,
-        links: (fb.link_a.clone(), fb.link_b.clone()),
-    })
+    if !fb.conflicts.is_empty() {
+        return CollisionVerdict::Collision(fb.conflicts.iter().map(collision_of).collect());
+    }
+    CollisionVerdict::Collision(vec![Collision::unkeyed(
+        fb.round.max(0) as usize,
+        (fb.arm_a.clone(), fb.arm_b.clone()),
+        fb.time_s,
+        fb.min_distance_m,
+        (fb.link_a.clone(), fb.link_b.clone()),
+    )])
+}
+
+/// One `conflict_t` as a keyed collision. A piece id below 0 is "none"
+/// (home, standing still); a conflict naming fewer than two motions, or a
+/// condition on a piece below 0, keeps its record but loses its key
+/// (CR-BILP then cuts only the sequence).
+fn collision_of(c: &tma::Conflict) -> Collision {
+    let id = |x: i32| u32::try_from(x).ok();
+    let arm = |j: usize| c.motions.get(j).map(|m| m.arm.clone()).unwrap_or_default();
+    // A dropped condition would widen the cut: a bad id drops the key.
+    let keyed = c.motions.len() >= 2 && c.conditions.iter().all(|x| x.piece >= 0);
+    Collision {
+        round: c.round.max(0) as usize,
+        arms: (arm(0), arm(1)),
+        time_s: c.time_s,
+        min_distance_m: c.min_distance_m,
+        links: (c.link_a.clone(), c.link_b.clone()),
+        motions: c
+            .motions
+            .iter()
+            .filter(|_| keyed)
+            .map(|m| RoundMotionKey {
+                arm: m.arm.clone(),
+                from: id(m.from_piece),
+                piece: id(m.piece),
+                home: m.home,
+            })
+            .collect(),
+        context: c
+            .conditions
+            .iter()
+            .filter(|_| keyed)
+            .filter_map(|x| {
+                id(x.piece).map(|piece| PieceCondition {
+                    piece,
+                    placed: x.placed,
+                })
+            })
+            .collect(),
+    }
 }
 
 /// A task status from the task planner.

@@ -161,7 +161,50 @@ fn feedback_becomes_a_verdict() {
     fb.arm_b = "right".into();
     fb.min_distance_m = -0.01;
     match verdict_from_feedback(&fb) {
-        CollisionVerdict::Collision(c) => assert_eq!((c.round, c.arms.0.as_str()), (1, "left")),
+        CollisionVerdict::Collision(c) => {
+            assert_eq!((c[0].round, c[0].arms.0.as_str()), (1, "left"));
+            assert!(c[0].motions.is_empty(), "no conflicts: no key");
+        }
+        v => panic!("{v:?}"),
+    }
+    // Keyed conflicts: ids below 0 are home / standing still.
+    let motion = |arm: &str, from_piece, piece, home| tma::RoundMotion {
+        arm: arm.into(),
+        from_piece,
+        piece,
+        home,
+    };
+    fb.num_conflicts = 1;
+    fb.conflicts = vec![tma::Conflict {
+        round: 0,
+        num_motions: 2,
+        motions: vec![motion("left", -1, 7, false), motion("right", -1, 9, true)],
+        num_conditions: 1,
+        conditions: vec![tma::PieceCondition {
+            piece: 3,
+            placed: false,
+        }],
+        link_a: "link_7".into(),
+        link_b: "finger_c".into(),
+        time_s: 1.5,
+        min_distance_m: 0.0,
+    }];
+    match verdict_from_feedback(&fb) {
+        CollisionVerdict::Collision(c) => {
+            assert_eq!(c.len(), 1);
+            assert_eq!(c[0].motions[0].piece, Some(7));
+            assert_eq!((c[0].motions[1].from, c[0].motions[1].home), (None, true));
+            assert_eq!(c[0].context[0].piece, 3);
+            assert_eq!(c[0].links.1, "finger_c");
+        }
+        v => panic!("{v:?}"),
+    }
+    // A condition on a bad id would widen the cut: the key is dropped.
+    fb.conflicts[0].conditions[0].piece = -4;
+    match verdict_from_feedback(&fb) {
+        CollisionVerdict::Collision(c) => {
+            assert!(c[0].motions.is_empty() && c[0].context.is_empty())
+        }
         v => panic!("{v:?}"),
     }
     fb.error = "no plan".into();
