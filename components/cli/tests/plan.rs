@@ -192,6 +192,7 @@ fn crbilp_with_a_strategy_plans_a_verified_execution() {
         assert_eq!(j["strategy"], strategy);
         assert_eq!(j["safe_point"].is_string(), strategy == "hybrid", "{j}");
         let iterations = j["iterations"].as_u64().unwrap_or(0);
+        // Every colliding candidate reports at least one conflict.
         let cuts = j["collisions"].as_array().map_or(0, Vec::len) as u64;
         let predicted = j["predicted_collisions"]
             .as_array()
@@ -200,11 +201,12 @@ fn crbilp_with_a_strategy_plans_a_verified_execution() {
         match j["collision_free"].as_bool() {
             // The strategy plans the very rounds CR-BILP verified.
             Some(true) => {
-                assert_eq!(cuts + 1, iterations, "{j}");
+                assert!(iterations >= 1 && cuts + 1 >= iterations, "{j}");
+                assert_eq!(cuts == 0, iterations == 1, "{j}");
                 assert!(predicted.is_empty(), "{j}");
             }
             Some(false) => {
-                assert_eq!(cuts, iterations, "{j}");
+                assert!(cuts >= iterations, "{j}");
                 assert!(!predicted.is_empty(), "{j}");
             }
             None => panic!("CR-BILP left collision_free null: {j}"),

@@ -82,6 +82,10 @@ pub struct VariantRun {
     pub iterations: usize,
     /// The GMP's verdict on the sequence.
     pub collision_free: Option<bool>,
+    /// CR-BILP: conflict cuts added.
+    pub conflict_cuts: usize,
+    /// CR-BILP: the cuts proved that no collision-free sequence exists.
+    pub exhausted: bool,
     /// Sequence calculation, ms.
     pub sequence_ms: f64,
     /// Collision check, ms.
@@ -305,6 +309,9 @@ fn sampled_rseq(
         sequence,
         iterations: 0,
         collision_free: None,
+        conflict_cuts: 0,
+        exhausted: false,
+        iteration_ms: Vec::new(),
         collisions: Vec::new(),
         balance_cap: space.cap,
         feasible_sequences: None,
@@ -383,6 +390,8 @@ pub fn run_config(
             rounds: 0,
             iterations: 0,
             collision_free: None,
+            conflict_cuts: 0,
+            exhausted: false,
             sequence_ms: f64::NAN,
             collision_check_ms: f64::NAN,
             executions: Vec::new(),
@@ -409,6 +418,7 @@ pub fn run_config(
                 run.rounds = plan.sequence.rounds.len();
                 run.iterations = plan.iterations;
                 run.collision_free = plan.collision_free;
+                (run.conflict_cuts, run.exhausted) = (plan.conflict_cuts, plan.exhausted);
                 run.sequence_ms = plan.timings.sequence_ms;
                 run.collision_check_ms = plan.timings.collision_check_ms;
                 if plan.valid {
@@ -428,7 +438,7 @@ pub fn run_config(
 }
 
 /// The CSV header of [`csv_rows`].
-pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,executed_makespan_s,predicted_collisions,gmp_ms,error,executed_s,arm_arm_contacts,unplanned_piece_contacts,pieces_placed,pieces_total,execution_error";
+pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,conflict_cuts,no_free_sequence,executed_makespan_s,predicted_collisions,gmp_ms,error,executed_s,arm_arm_contacts,unplanned_piece_contacts,pieces_placed,pieces_total,execution_error";
 
 fn field(x: f64) -> String {
     if x.is_finite() {
@@ -444,7 +454,7 @@ pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
     let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
     if let Some(e) = &c.error {
         return vec![format!(
-            "{},{},,,,,,,,,,,,,,,{},,,,,",
+            "{},{},,,,,,,,,,,,,,,,,{},,,,,,",
             c.config,
             c.seed,
             quote(e)
@@ -461,7 +471,7 @@ pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
             serde_name(&objective)
         );
         let common = format!(
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{}",
             r.valid,
             r.rounds,
             field(r.estimated_total_s),
@@ -469,7 +479,9 @@ pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
             r.iterations,
             r.collision_free.map_or(String::new(), |b| b.to_string()),
             field(r.sequence_ms),
-            field(r.collision_check_ms)
+            field(r.collision_check_ms),
+            r.conflict_cuts,
+            r.exhausted
         );
         if r.executions.is_empty() {
             let err = r.error.as_deref().map_or(String::new(), quote);

@@ -175,6 +175,8 @@ fn a_plan_the_bridge_refuses_is_a_row_naming_the_refusal() {
             rounds: 2,
             iterations: 1,
             collision_free: Some(false),
+            conflict_cuts: 0,
+            exhausted: false,
             sequence_ms: 1.0,
             collision_check_ms: 1.0,
             executions: vec![e],

@@ -85,12 +85,34 @@ fn table1(out: &mut String, results: &[ConfigResult]) {
             mean(&it)
         );
     }
+    crbilp_outcomes(out, results);
     let est: Vec<f64> = results
         .iter()
         .map(|c| c.estimate_ms)
         .filter(|x| x.is_finite())
         .collect();
     let _ = writeln!(out, "\nBoth motion planners' estimates (every arc of the task graph): mean {:.1} ms per configuration.\n", mean(&est));
+}
+
+/// How each CR-BILP variant's loops ended: a collision-free sequence, the
+/// proof that none exists in the space (the fallback), or the guard.
+fn crbilp_outcomes(out: &mut String, results: &[ConfigResult]) {
+    let _ = writeln!(out, "\n| CR-BILP | runs | collision-free found | proved none (fallback) | guard reached (fallback) | iterations max | conflict cuts (mean) |");
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|");
+    for label in ["cr-bilp", "cr-bilp/makespan"] {
+        let rs = runs(results, label);
+        let free = rs.iter().filter(|r| r.collision_free == Some(true)).count();
+        let proved = rs.iter().filter(|r| r.exhausted).count();
+        let cuts: Vec<f64> = rs.iter().map(|r| r.conflict_cuts as f64).collect();
+        let max_it = rs.iter().map(|r| r.iterations).max().unwrap_or(0);
+        let _ = writeln!(
+            out,
+            "| {label} | {} | {free} | {proved} | {} | {max_it} | {:.2} |",
+            rs.len(),
+            rs.len() - free - proved,
+            mean(&cuts)
+        );
+    }
 }
 
 fn section42(out: &mut String, results: &[ConfigResult]) {
@@ -386,6 +408,8 @@ mod tests {
             rounds: 2,
             iterations: 1,
             collision_free: None,
+            conflict_cuts: 0,
+            exhausted: false,
             sequence_ms: 1.0,
             collision_check_ms: 0.0,
             executions: Vec::new(),

@@ -44,10 +44,12 @@ pub fn benches() -> Vec<Bench> {
         Err(e) => {
             return [PLAN_8, PLAN_20, ESTIMATES_20]
                 .into_iter()
+                .chain(crate::pipeline::crbilp_benches::names())
                 .map(|(n, w)| Bench::failed(n, w, &e))
                 .collect()
         }
     };
+    let crbilp = crate::pipeline::crbilp_benches::benches(&cell, models());
     let eight = Scenario::random(&cell, 8, 0).map_err(|e| e.to_string());
     let twenty =
         Scenario::load(&models().join("scenarios/pieces-20.json")).map_err(|e| e.to_string());
@@ -60,7 +62,7 @@ pub fn benches() -> Vec<Bench> {
     };
     let (eight, twenty) = (checked(eight), checked(twenty));
     let (c8, c20, ce) = (cell.clone(), cell.clone(), cell);
-    vec![
+    let mut out = vec![
         Bench::from_setup(
             PLAN_8.0,
             PLAN_8.1,
@@ -80,7 +82,9 @@ pub fn benches() -> Vec<Bench> {
                 }
             }),
         ),
-    ]
+    ];
+    out.extend(crbilp);
+    out
 }
 
 /// Estimates, R-BILP and the coordinated strategy of `s`, or why not.

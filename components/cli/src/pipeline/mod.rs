@@ -10,7 +10,8 @@
 //! * [`oracle`]: [`SequenceOracle`], the GMP's verification as CR-BILP's
 //!   collision oracle;
 //! * [`report`]: [`Report`], what `tma plan --json` prints;
-//! * [`benches`]: the chain on 8 and 20 pieces, for `tma bench`.
+//! * [`benches`]: the chain on 8 and 20 pieces, for `tma bench`;
+//!   [`crbilp_benches`]: CR-BILP on 10 and 20 pieces.
 //!
 //! * [`Task::new`] computes the estimates once per scenario (the expensive,
 //!   shared part); [`Task::session`] adds a motion cache, so every algorithm
@@ -22,6 +23,7 @@
 //! * [`run`] does both and returns the [`Report`] that `tma plan --json` prints.
 
 pub mod benches;
+pub mod crbilp_benches;
 pub mod mp_planner;
 pub mod oracle;
 pub mod report;

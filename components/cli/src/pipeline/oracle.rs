@@ -2,10 +2,11 @@
 //! implements `tma_task_planner::CollisionOracle`. It maps the task
 //! planner's sequence (piece ids per arm name) to geometry, asks the planner
 //! for the rounds — through a [`CachedPlanner`], since CR-BILP's iterations
-//! share most motions — and runs [`verify_rounds`].
+//! share most motions — and runs [`check_task`]: every colliding round's
+//! conflict with its key, as the GMP process sends them on the bus.
 //!
 //! A motion that cannot be planned, or an arm the cell does not have, is an
-//! `Unavailable` verdict (CR-BILP stops rather than guess). A collision is
+//! `Unavailable` verdict (CR-BILP stops rather than guess). A conflict is
 //! handed over as the TP's own input record ([`tp_collision`]).
 
 use std::collections::HashMap;
@@ -13,34 +14,58 @@ use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::Cell;
 use tma_global_motion_planner::{
-    plan_rounds, verify_rounds, ArmPlanner, CachedPlanner, GmpError, Goal, PieceId, PieceTask,
-    PredictedCollision, Result, TaskSequence, Verdict,
+    check_task, ArmPlanner, CachedPlanner, Checked, Conflict, GmpError, Goal, PieceId, PieceState,
+    PieceTask, PredictedCollision, Result, RoundKey, TaskSequence,
 };
 use tma_task_planner::{
-    Arc, ArmInput, Collision, CollisionOracle, CollisionVerdict, CostTable, Problem, Reach,
-    Sequence,
+    Arc, ArmInput, Collision, CollisionOracle, CollisionVerdict, CostTable, PieceCondition,
+    Problem, Reach, RoundMotionKey, Sequence,
 };
 
-/// The task planner's record of a collision from the GMP's: the one copy
+/// The task planner's record of a conflict from the GMP's: the one copy
 /// between the two types, which neither crate can convert with a `From`
 /// (neither may depend on the other, and both are foreign here). The
 /// distance is passed on as is (negative when the capsules overlap; only the
 /// bus clamps it). Destructured, so a field added to either type fails to
 /// compile here instead of being dropped.
-pub fn tp_collision(c: PredictedCollision) -> Collision {
+pub fn tp_collision(c: Conflict) -> Collision {
+    let Conflict {
+        collision,
+        motions,
+        context,
+    } = c;
     let PredictedCollision {
         round,
         arms,
         time_s,
         min_distance_m,
         links,
-    } = c;
+    } = collision;
+    let key = |m: RoundKey| {
+        let RoundKey {
+            arm,
+            from,
+            piece,
+            home,
+        } = m;
+        RoundMotionKey {
+            arm,
+            from,
+            piece,
+            home,
+        }
+    };
     Collision {
         round,
         arms,
         time_s,
         min_distance_m,
         links,
+        motions: motions.into_iter().map(key).collect(),
+        context: context
+            .into_iter()
+            .map(|PieceState { piece, placed }| PieceCondition { piece, placed })
+            .collect(),
     }
 }
 
@@ -134,7 +159,7 @@ pub struct SequenceOracle<'a> {
     planner: CachedPlanner<'a>,
     pieces: HashMap<PieceId, PieceTask>,
     /// Every verdict so far, in order.
-    pub verdicts: Vec<Verdict>,
+    pub verdicts: Vec<Checked>,
 }
 
 impl<'a> SequenceOracle<'a> {
@@ -148,13 +173,10 @@ impl<'a> SequenceOracle<'a> {
         }
     }
 
-    /// The verdict on a task-planner sequence.
-    pub fn verdict(&self, seq: &Sequence) -> Result<Verdict> {
+    /// The conflicts of a task-planner sequence.
+    pub fn verdict(&self, seq: &Sequence) -> Result<Checked> {
         let task = task_sequence(self.cell, seq, &self.pieces)?;
-        Ok(verify_rounds(
-            self.cell,
-            &plan_rounds(self.cell, &task, &self.planner)?,
-        ))
+        check_task(self.cell, &task, &self.planner)
     }
 }
 
@@ -163,9 +185,10 @@ impl CollisionOracle for SequenceOracle<'_> {
         match self.verdict(seq) {
             Ok(v) => {
                 self.verdicts.push(v.clone());
-                match v {
-                    Verdict::Free { .. } => CollisionVerdict::Free,
-                    Verdict::Collision(c) => CollisionVerdict::Collision(tp_collision(c)),
+                if v.conflicts.is_empty() {
+                    CollisionVerdict::Free
+                } else {
+                    CollisionVerdict::Collision(v.conflicts.into_iter().map(tp_collision).collect())
                 }
             }
             Err(e) => CollisionVerdict::Unavailable {

@@ -42,8 +42,13 @@ fn crbilp_stops_on_the_gmp_verdict_and_every_verdict_matches_an_independent_veri
             plan.iterations,
             "seed {seed}: one verdict per iteration"
         );
-        let collisions = oracle.verdicts.iter().filter(|v| !v.is_free()).count();
-        assert_eq!(plan.collisions.len(), collisions, "seed {seed}");
+        let collisions = oracle
+            .verdicts
+            .iter()
+            .filter(|v| !v.conflicts.is_empty())
+            .count();
+        let conflicts: usize = oracle.verdicts.iter().map(|v| v.conflicts.len()).sum();
+        assert_eq!(plan.collisions.len(), conflicts, "seed {seed}");
         // Independent verification of what CR-BILP returned.
         let task = task_sequence(
             &cell,
@@ -58,7 +63,10 @@ fn crbilp_stops_on_the_gmp_verdict_and_every_verdict_matches_an_independent_veri
                     verdict.is_free(),
                     "seed {seed}: CR-BILP's sequence collides: {verdict:?}"
                 );
-                assert!(oracle.verdicts.last().is_some_and(Verdict::is_free));
+                assert!(oracle
+                    .verdicts
+                    .last()
+                    .is_some_and(|v| v.conflicts.is_empty()));
                 assert_eq!(collisions + 1, plan.iterations);
                 if plan.iterations > 1 {
                     found_free_after_collision += 1;

@@ -89,8 +89,16 @@ pub struct Report {
     pub valid: bool,
     /// (arm, piece id) pairs that make the sequence invalid.
     pub unreachable: Vec<(String, String)>,
-    /// The collisions of the sequences checked (CR-BILP: one per cut).
+    /// The collisions of the sequences checked (CR-BILP: every conflict of
+    /// every candidate; its keys name pieces by the planners' numbers, as
+    /// `pieces` maps them).
     pub collisions: Vec<Collision>,
+    /// CR-BILP: conflict cuts added.
+    pub conflict_cuts: usize,
+    /// CR-BILP: the cuts proved that no collision-free sequence exists.
+    pub exhausted: bool,
+    /// CR-BILP: each iteration's sequence time, ms.
+    pub iteration_ms: Vec<f64>,
     /// Feasible sequences (enumerated baselines only).
     pub feasible_sequences: Option<u64>,
     /// Wall times.
@@ -164,6 +172,9 @@ pub fn report<'a>(
             .map(|(arm, id)| (arm.clone(), name(*id)))
             .collect(),
         collisions: plan.collisions.clone(),
+        conflict_cuts: plan.conflict_cuts,
+        exhausted: plan.exhausted,
+        iteration_ms: plan.iteration_ms.clone(),
         feasible_sequences: plan.feasible_sequences,
         timings: ReportTimings {
             estimate_ms,
@@ -210,6 +221,17 @@ pub fn human(r: &Report) -> String {
     }
     for (arm, piece) in &r.unreachable {
         out += &format!("  {arm} cannot reach `{piece}`\n");
+    }
+    if r.conflict_cuts > 0 || r.exhausted {
+        out += &format!(
+            "  {} conflict(s) cut{}\n",
+            r.conflict_cuts,
+            if r.exhausted {
+                ": no collision-free sequence exists in this space; the first sequence is kept"
+            } else {
+                ""
+            }
+        );
     }
     out += &match r.collision_free {
         Some(true) => "  simultaneous execution: collision-free\n".to_string(),
