@@ -10,8 +10,12 @@
 //! each, and a collision-free one is the next solve's start (the answer is
 //! still the MILP's proven optimum). When the cuts leave no sequence, that
 //! proves no collision-free sequence exists in this space; then, or when
-//! the iteration or wall-time guard is spent, return the first (R-BILP)
-//! sequence flagged as colliding. The loop runs on the position-indexed
+//! the iteration or wall-time guard is spent with no collision-free sequence
+//! found, return the first (R-BILP) sequence flagged as colliding (at a
+//! guard with one found, the best found). Once a collision-free sequence is
+//! known, a solve only looks for a cheaper one (HiGHS's `objective_bound`,
+//! first solution found): proving each candidate optimal is what made the
+//! loop slow; the proof comes once, when nothing cheaper is left. The loop runs on the position-indexed
 //! MILP (rounds are what conflicts are about), for the total and the
 //! makespan objective. The oracle's interface is in `oracle.rs`; the
 //! options, the [`Plan`] and the MILP (`SequenceModel`) in `planner.rs`.
@@ -22,6 +26,7 @@ use crate::incumbent::repair;
 use crate::oracle::{Collision, CollisionOracle, CollisionVerdict};
 use crate::planner::{ms, wrap, Algorithm, Options, Plan, SequenceModel, Timings};
 use crate::problem::{Metric, Objective, Problem};
+use crate::sequence::objective_value;
 use crate::sequence::Sequence;
 use crate::space::Space;
 use std::collections::HashSet;
@@ -111,7 +116,7 @@ pub fn crbilp(
     let max_iterations = o.limits.max_iterations.max(1);
     let mut first: Option<Vec<Vec<usize>>> = None;
     let mut iteration_ms = Vec::new();
-    let (mut iterations, mut exhausted) = (0, false);
+    let mut iterations = 0;
     let mut learn_ms = 0.0;
     // One oracle call; `Some(true)` free, `Some(false)` collides (learnt).
     let mut check = |orders: &[Vec<usize>],
@@ -141,23 +146,42 @@ pub fn crbilp(
             }),
         }
     };
-    let mut answer = None;
+    // The best collision-free sequence so far and its objective. Once there
+    // is one, a solve only has to find something cheaper (the first HiGHS
+    // meets) or prove there is nothing: then it is the optimum.
+    let value = |x: &[Vec<usize>]| objective_value(problem, metric, o.objective, x);
+    let mut best: Option<(f64, Vec<Vec<usize>>)> = None;
+    let mut proven = false;
     while iterations < max_iterations && (iterations == 0 || start.elapsed() < wall) {
         let t = Instant::now();
-        let solved = learnt.model.solve()?;
+        let solved = match &best {
+            None => learnt.model.solve()?,
+            Some((c, _)) => {
+                let cutoff = c - 1e-9 * (1.0 + c.abs());
+                learnt
+                    .model
+                    .solve_below(cutoff)?
+                    .filter(|x| value(x) < cutoff)
+            }
+        };
         let solve_ms = ms(t);
         timings.sequence_ms += solve_ms;
         iteration_ms.push(std::mem::take(&mut learn_ms) + solve_ms);
         let Some(orders) = solved else {
-            exhausted = true;
+            proven = true;
             break;
         };
+        let optimal = best.is_none();
         first.get_or_insert(orders.clone());
         if learnt.free.contains(&orders)
             || check(&orders, &mut learnt, &mut timings, &mut iterations)?
         {
-            answer = Some(orders);
-            break;
+            best = Some((value(&orders), orders));
+            if optimal {
+                proven = true;
+                break;
+            }
+            continue;
         }
         let mut from = orders;
         for round in 0..repairs {
@@ -176,12 +200,19 @@ pub fn crbilp(
             learn_ms += ms(t);
             let Some(near) = near else { break };
             if check(&near, &mut learnt, &mut timings, &mut iterations)? {
-                learnt.model.offer(&near);
+                let v = value(&near);
+                if best.as_ref().is_none_or(|(c, _)| v < *c) {
+                    learnt.model.offer(&near);
+                    best = Some((v, near));
+                }
                 break;
             }
             from = near;
         }
     }
+    let exhausted = proven && best.is_none();
+    // At a guard, the best collision-free sequence found (not proven best).
+    let answer = best.map(|(_, x)| x);
     timings.sequence_ms += learn_ms;
     let free = answer.is_some();
     let orders = answer.or(first).ok_or(PlanError::Infeasible)?;
@@ -190,6 +221,6 @@ pub fn crbilp(
     plan.collision_free = Some(free);
     plan.conflict_cuts = learnt.conflicts.len();
     plan.collisions = learnt.collisions;
-    (plan.exhausted, plan.iteration_ms) = (exhausted && !free, iteration_ms);
+    (plan.exhausted, plan.iteration_ms) = (exhausted, iteration_ms);
     Ok(plan)
 }

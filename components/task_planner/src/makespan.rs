@@ -207,6 +207,13 @@ impl MakespanModel {
         Ok(Some(self.read(&x)))
     }
 
+    /// Some sequence cheaper than `cutoff` that no cut excludes (the first
+    /// HiGHS finds), `Ok(None)` when it proves there is none.
+    pub fn solve_below(&mut self, cutoff: f64) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
+        self.try_relaxation = false;
+        Ok(self.milp.solve_below(cutoff)?.map(|x| self.read(&x)))
+    }
+
     /// Per-arm orders of an integral z.
     fn read(&self, x: &[f64]) -> Vec<Vec<usize>> {
         let orders = self

@@ -134,6 +134,39 @@ impl Milp {
         out
     }
 
+    /// Solves for any solution with objective below `cutoff` (HiGHS's
+    /// `objective_bound`), stopping at the first it finds: `Ok(None)` when
+    /// it proves there is none. Cheaper than an optimum: nothing is proven
+    /// about the solution found, only about its absence.
+    pub fn solve_below(&mut self, cutoff: f64) -> Result<Option<Vec<f64>>, PlanError> {
+        let model = self.model.as_mut().ok_or(PlanError::Solver {
+            status: "model lost after a failed solve".into(),
+        })?;
+        option(model, "objective_bound", cutoff)?;
+        option(model, "mip_max_improving_sols", 1)?;
+        let model = self.model.take().ok_or(PlanError::Solver {
+            status: "model lost after a failed solve".into(),
+        })?;
+        let solved = model.try_solve().map_err(|s| PlanError::Solver {
+            status: format!("{s:?}"),
+        })?;
+        let status = solved.status();
+        let out = match status {
+            HighsModelStatus::Optimal | HighsModelStatus::ReachedSolutionLimit => {
+                Ok(Some(solved.get_solution().columns().to_vec()))
+            }
+            HighsModelStatus::Infeasible | HighsModelStatus::ObjectiveBound => Ok(None),
+            other => Err(PlanError::Solver {
+                status: format!("{other:?}"),
+            }),
+        };
+        let mut model = Model::from(solved);
+        option(&mut model, "objective_bound", f64::INFINITY)?;
+        option(&mut model, "mip_max_improving_sols", i32::MAX)?;
+        self.model = Some(model);
+        out
+    }
+
     /// Switches the next solves to the LP relaxation (warm-started dual
     /// simplex, no presolve) or back to the MIP.
     pub fn set_relaxation(&mut self, on: bool) -> Result<(), PlanError> {

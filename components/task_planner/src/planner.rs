@@ -202,6 +202,15 @@ impl SequenceModel {
         }
     }
 
+    /// Some sequence cheaper than `cutoff` (positions; routing solves to
+    /// the optimum and filters), `Ok(None)` when there is none.
+    pub fn solve_below(&mut self, cutoff: f64) -> Result<Option<Vec<Vec<usize>>>, PlanError> {
+        match self {
+            Self::Positions(m) => m.solve_below(cutoff),
+            Self::Routing(_) => self.solve(),
+        }
+    }
+
     pub fn exclude(&mut self, orders: &[Vec<usize>]) -> Result<(), PlanError> {
         match self {
             Self::Routing(m) => m.exclude(orders),
