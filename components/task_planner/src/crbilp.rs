@@ -25,7 +25,7 @@ use crate::error::PlanError;
 use crate::incumbent::repair;
 use crate::oracle::{Collision, CollisionOracle, CollisionVerdict};
 use crate::planner::{ms, wrap, Algorithm, Options, Plan, SequenceModel, Timings};
-use crate::problem::{Metric, Objective, Problem};
+use crate::problem::{Metric, Problem};
 use crate::sequence::objective_value;
 use crate::sequence::Sequence;
 use crate::space::Space;
@@ -107,12 +107,11 @@ pub fn crbilp(
         free: HashSet::new(),
     };
     timings.sequence_ms += ms(t);
-    let repairs =
-        if o.objective == Objective::Total && problem.num_pieces() >= o.limits.repair_from_pieces {
-            o.limits.repairs
-        } else {
-            0
-        };
+    let repairs = if problem.num_pieces() >= o.limits.repair_from_pieces {
+        o.limits.repairs
+    } else {
+        0
+    };
     let max_iterations = o.limits.max_iterations.max(1);
     let mut first: Option<Vec<Vec<usize>>> = None;
     let mut iteration_ms = Vec::new();

@@ -74,7 +74,7 @@ pub struct CrLimits {
     /// Most sequences checked: a guard (the cuts end the loop, with a
     /// collision-free sequence or the proof that none exists).
     pub max_iterations: usize,
-    /// Total objective, from `repair_from_pieces` pieces on: after
+    /// From `repair_from_pieces` pieces on: after
     /// each MILP solve, at most this many sequences near it that avoid every
     /// known conflict are checked too (found by local search), so conflicts
     /// are learnt without a solve each and a collision-free one becomes the
