@@ -10,7 +10,7 @@ use tma_cell::error::{CellError, ProblemKind};
 use tma_cell::scenario::{Scenario, DEFAULT_PIECES};
 use tma_cell::Cell;
 use tma_global_motion_planner::{SafePointSearch, Strategy};
-use tma_task_planner::{Algorithm, Objective};
+use tma_task_planner::{Algorithm, BalanceRule, Objective};
 
 /// Every algorithm, in the order of the command line's help.
 pub const ALGORITHMS: [Algorithm; 6] = [
@@ -40,6 +40,20 @@ pub fn parse_objective(s: &str) -> Result<Objective, String> {
         .ok_or_else(|| format!("unknown objective `{s}` (expected total or makespan)"))
 }
 
+/// `auto`, `tightest`, `off` or `strict` to a [`BalanceRule`] (the task
+/// planner's balance constraint; `auto` is the paper's ⌈p/K⌉ cap).
+pub fn parse_balance(s: &str) -> Result<BalanceRule, String> {
+    [
+        BalanceRule::Auto,
+        BalanceRule::Tightest,
+        BalanceRule::Off,
+        BalanceRule::Strict,
+    ]
+    .into_iter()
+    .find(|b| serde_name(b) == s)
+    .ok_or_else(|| format!("unknown balance `{s}` (expected auto, tightest, off or strict)"))
+}
+
 /// Flags of `tma plan`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -61,6 +75,10 @@ pub struct Args {
     /// total (the paper's) or makespan (round-synchronised)
     #[arg(long, default_value = "total", value_parser = parse_objective)]
     objective: Objective,
+    /// The balance constraint: auto (⌈p/K⌉ per arm, dropped when reachability
+    /// forbids it), tightest, off (no cap) or strict
+    #[arg(long, default_value = "auto", value_parser = parse_balance)]
+    balance: BalanceRule,
     /// Also plan the execution: sequential, hybrid, parallel or coordinated
     #[arg(long)]
     strategy: Option<Strategy>,
@@ -105,6 +123,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let options = PipelineOptions {
         algorithm: args.algorithm,
         objective: args.objective,
+        balance: args.balance,
         strategy: args.strategy,
         safe_point: args.safe_point,
         seed: args.rseq_seed,

@@ -369,3 +369,36 @@ fn a_task_with_three_bad_pieces_names_all_three_and_plans_nothing() {
         assert!(e.contains(needle), "{needle:?} missing in\n{e}");
     }
 }
+
+#[test]
+fn the_balance_rule_is_an_option_and_off_widens_the_space() {
+    let (mut wider, mut better) = (0, 0);
+    for seed in ["0", "1", "2", "3"] {
+        let count = |balance: &str| {
+            let j = plan_json(&["--seed", seed, "--algorithm", "bseq", "--balance", balance]);
+            (
+                j["feasible_sequences"].as_u64().unwrap_or(0),
+                num(&j["estimated_total_s"], "estimated_total_s"),
+            )
+        };
+        let ((auto, auto_s), (off, off_s)) = (count("auto"), count("off"));
+        assert!(
+            auto > 0 && off >= auto,
+            "seed {seed}: {auto} capped, {off} uncapped"
+        );
+        assert!(
+            off_s <= auto_s + 1e-9,
+            "seed {seed}: a wider space cannot be worse"
+        );
+        wider += usize::from(off > auto);
+        better += usize::from(off_s < auto_s - 1e-9);
+    }
+    assert!(wider >= 1 && better >= 1, "no seed where the cap mattered");
+    let bad = tma(&["--seed", "0", "--algorithm", "r-bilp", "--balance", "half"]);
+    assert!(!bad.status.success());
+    assert!(
+        stderr(&bad).contains("--balance") && stderr(&bad).contains("expected auto"),
+        "{}",
+        stderr(&bad)
+    );
+}

@@ -325,7 +325,7 @@ fn sampled_rseq(
 /// Mean estimated total of `n` random feasible sequences of the task
 /// (sampled without enumeration beyond the limit).
 fn random_mean(task: &Task, n: usize, seed: u64) -> anyhow::Result<f64> {
-    let space = Space::new(&task.problem, true, BalanceRule::Auto)?;
+    let space = Space::new(&task.problem, true, task.balance)?;
     let draws = if sequence_count(&space) > DEFAULT_LIMIT as f64 {
         sample_sequences(&space, n, seed)
     } else {
@@ -347,6 +347,7 @@ pub fn run_config(
     pieces: usize,
     strategies: &[Strategy],
     safe_point: SafePointSearch,
+    balance: BalanceRule,
     mujoco: Option<&Path>,
 ) -> ConfigResult {
     let mut out = ConfigResult {
@@ -361,13 +362,14 @@ pub fn run_config(
     let setup = Scenario::random(cell, pieces, seed)
         .map_err(anyhow::Error::from)
         .and_then(|s| Ok((Task::new(cell.clone(), &s)?, s)));
-    let (task, scenario) = match setup {
+    let (mut task, scenario) = match setup {
         Ok(t) => t,
         Err(e) => {
             out.error = Some(format!("{e:#}"));
             return out;
         }
     };
+    task.balance = balance;
     out.estimate_ms = task.estimate_ms;
     out.random_mean_s = random_mean(&task, RANDOM_SEQUENCES, seed).unwrap_or(f64::NAN);
     let session = task.session();
@@ -377,7 +379,7 @@ pub fn run_config(
     });
     let mut done = HashMap::new();
     // Beyond the enumeration limit: BSEQ and WSEQ skipped, RSEQ sampled.
-    let beyond = Space::new(&task.problem, true, BalanceRule::Auto)
+    let beyond = Space::new(&task.problem, true, task.balance)
         .ok()
         .map(|s| (sequence_count(&s), s))
         .filter(|(n, _)| *n > DEFAULT_LIMIT as f64);

@@ -31,6 +31,7 @@ use std::sync::Arc;
 use std::time::Instant;
 use tma_cell::Cell;
 use tma_global_motion_planner::{SafePointSearch, Strategy};
+use tma_task_planner::BalanceRule;
 
 /// What one experiment does.
 #[derive(Clone, Debug)]
@@ -45,6 +46,8 @@ pub struct ExperimentOptions {
     pub pieces: usize,
     /// The hybrid strategy's safe-point search.
     pub safe_point: SafePointSearch,
+    /// The task planner's balance constraint (every algorithm's space).
+    pub balance: BalanceRule,
     /// The strategies executed (none: sequences and collision checks only).
     pub strategies: Vec<Strategy>,
     /// Where the results go.
@@ -115,6 +118,7 @@ pub fn execute(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
                 o.pieces,
                 strategies,
                 o.safe_point,
+                o.balance,
                 o.mujoco.then_some(o.models.as_path()),
             );
             bar.inc(1);
@@ -133,8 +137,13 @@ pub fn execute(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
         }
     }
     write(&o.out.join("results.csv"), &csv, &mut files)?;
+    // The balance is named only when it is not the paper's (auto).
+    let balance = match o.balance {
+        BalanceRule::Auto => String::new(),
+        b => format!(", balance {}", crate::pipeline::report::serde_name(&b)),
+    };
     let header = format!(
-        "{} configurations of {} pieces, seeds {}..{}, cell `{}`, safe point {}; {:.1} s wall on {} threads.",
+        "{} configurations of {} pieces, seeds {}..{}, cell `{}`, safe point {}{balance}; {:.1} s wall on {} threads.",
         o.configs,
         o.pieces,
         o.seed,
@@ -206,6 +215,10 @@ pub struct Args {
     /// The hybrid strategy's safe-point search: linear, binary or exponential
     #[arg(long, default_value = "binary")]
     safe_point: SafePointSearch,
+    /// The task planner's balance constraint: auto (⌈p/K⌉ per arm, dropped
+    /// when reachability forbids it), tightest, off (no cap) or strict
+    #[arg(long, default_value = "auto", value_parser = crate::plan_cmd::parse_balance)]
+    balance: BalanceRule,
     /// Strategies to execute, comma-separated; `none` for sequences and collision checks only
     #[arg(long, value_delimiter = ',', default_value = "sequential,hybrid,parallel,coordinated", value_parser = parse_strategy)]
     strategies: Vec<Option<Strategy>>,
@@ -235,6 +248,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: args.seed,
         pieces: args.pieces,
         safe_point: args.safe_point,
+        balance: args.balance,
         strategies: args.strategies.into_iter().flatten().collect(),
         out: args.out,
         progress: true,

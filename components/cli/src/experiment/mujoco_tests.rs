@@ -55,6 +55,7 @@ fn a_collision_avoiding_plan_runs_in_mujoco_with_every_piece_placed() {
         seed: SEED,
         pieces: tma_cell::scenario::DEFAULT_PIECES,
         safe_point: SafePointSearch::Binary,
+        balance: tma_task_planner::BalanceRule::Auto,
         strategies: vec![Strategy::Hybrid],
         out: out.clone(),
         progress: false,

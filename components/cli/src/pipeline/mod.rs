@@ -43,7 +43,9 @@ use tma_global_motion_planner::{
 use tma_motion_planner::{NodeKind, NodeSpec, PlannerConfig};
 use tma_task_planner::matrices::NodeSlot;
 use tma_task_planner::matrices::{node_count, node_index, problem_from_matrices, NodeMatrices};
-use tma_task_planner::{plan, Algorithm, Objective, Options, Plan, PlanError, Problem};
+use tma_task_planner::{
+    plan, Algorithm, BalanceRule, Objective, Options, Plan, PlanError, Problem,
+};
 use tma_wire::{bus_piece_id, piece_index};
 
 /// What [`run`] does.
@@ -53,6 +55,8 @@ pub struct PipelineOptions {
     pub algorithm: Algorithm,
     /// What it minimises.
     pub objective: Objective,
+    /// The task planner's balance constraint.
+    pub balance: BalanceRule,
     /// The execution strategy; `None`: the sequence only.
     pub strategy: Option<Strategy>,
     /// The hybrid strategy's safe-point search.
@@ -69,6 +73,7 @@ impl Default for PipelineOptions {
         Self {
             algorithm: Algorithm::RBilp,
             objective: Objective::Total,
+            balance: BalanceRule::Auto,
             strategy: None,
             safe_point: SafePointSearch::Binary,
             seed: 0,
@@ -93,6 +98,9 @@ pub struct Task {
     pub problem: Problem,
     /// Per arm, per node: why the arm cannot take it (`None`: it can).
     pub reasons: Vec<Vec<Option<String>>>,
+    /// The balance constraint every plan of this task uses ([`BalanceRule::Auto`]
+    /// unless the caller sets it).
+    pub balance: BalanceRule,
     /// Computing both arms' estimates, ms.
     pub estimate_ms: f64,
 }
@@ -173,6 +181,7 @@ impl Task {
             planner,
             problem,
             reasons,
+            balance: BalanceRule::Auto,
             estimate_ms,
         })
     }
@@ -250,6 +259,7 @@ impl Session<'_> {
         let options = Options {
             objective,
             seed,
+            balance: task.balance,
             ..Options::default()
         };
         let mut oracle = SequenceOracle::new(&task.cell, &self.cache, &task.pieces);
@@ -304,7 +314,8 @@ pub fn strategy_options(safe_point: SafePointSearch) -> StrategyOptions {
 
 /// The pipeline: estimates, the task planner, and the strategy if asked.
 pub fn run(cell: Arc<Cell>, scenario: &Scenario, o: &PipelineOptions) -> anyhow::Result<Report> {
-    let task = Task::new(cell, scenario)?;
+    let mut task = Task::new(cell, scenario)?;
+    task.balance = o.balance;
     let session = task.session();
     let check = o.check || o.strategy.is_some();
     let plan = session.plan(o.algorithm, o.objective, o.seed, check)?;

@@ -64,6 +64,10 @@ pub struct Args {
     /// default, time, distance or makespan
     #[arg(long, default_value = "default")]
     objective: String,
+    /// The task planner's balance constraint: auto (⌈p/K⌉ per arm, dropped when
+    /// reachability forbids it), off (no cap) or strict
+    #[arg(long, default_value = "auto")]
+    balance: String,
     /// The sim bridge's speed: max, or simulated seconds per wall second (1.0 = real time)
     #[arg(long, default_value = "max")]
     speed: String,
@@ -105,6 +109,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &args.strategy,
         &args.safe_point,
         &args.objective,
+        &args.balance,
         args.seed,
     )
     .map_err(anyhow::Error::msg)?;
@@ -213,7 +218,7 @@ mod tests {
         };
         let sc = Scenario::random(&cell, 8, 0);
         let Ok(sc) = sc else { panic!("{sc:?}") };
-        let choice = TaskChoice::parse("r-bilp", "coordinated", "binary", "default", 0);
+        let choice = TaskChoice::parse("r-bilp", "coordinated", "binary", "default", "auto", 0);
         let Ok(choice) = choice else {
             panic!("{choice:?}")
         };

@@ -90,6 +90,16 @@ pub const OBJECTIVES: Names = Names {
     ],
 };
 
+/// `--balance`: the task planner's balance constraint (what the bus carries).
+pub const BALANCES: Names = Names {
+    flag: "--balance",
+    values: &[
+        ("auto", TaskRequest::BALANCE_AUTO),
+        ("off", TaskRequest::BALANCE_OFF),
+        ("strict", TaskRequest::BALANCE_STRICT),
+    ],
+};
+
 /// The planning choices of one task, as message codes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TaskChoice {
@@ -101,6 +111,8 @@ pub struct TaskChoice {
     pub safe_point: i8,
     /// `task_request_t::OBJECTIVE_*`.
     pub objective: i8,
+    /// `task_request_t::BALANCE_*`.
+    pub balance: i8,
     /// Seed of the planner's random choices (RSEQ).
     pub seed: u64,
 }
@@ -112,6 +124,7 @@ impl TaskChoice {
         strategy: &str,
         safe_point: &str,
         objective: &str,
+        balance: &str,
         seed: u64,
     ) -> Result<Self, String> {
         Ok(Self {
@@ -119,6 +132,7 @@ impl TaskChoice {
             strategy: STRATEGIES.parse(strategy)?,
             safe_point: SAFE_POINTS.parse(safe_point)?,
             objective: OBJECTIVES.parse(objective)?,
+            balance: BALANCES.parse(balance)?,
             seed,
         })
     }
@@ -155,7 +169,7 @@ pub fn task_request(
         objective: choice.objective,
         strategy: choice.strategy,
         safe_point: choice.safe_point,
-        balance: TaskRequest::BALANCE_AUTO,
+        balance: choice.balance,
         plan_only: false,
         num_pieces: pieces.len() as i32,
         pieces,
@@ -194,7 +208,8 @@ mod tests {
     fn the_request_numbers_pieces_as_the_sim_bridge_does() {
         let cell = cell();
         let sc = Scenario::random(&cell, 4, 11).unwrap();
-        let choice = TaskChoice::parse("cr-bilp", "coordinated", "binary", "default", 11).unwrap();
+        let choice =
+            TaskChoice::parse("cr-bilp", "coordinated", "binary", "default", "auto", 11).unwrap();
         let req = task_request(&cell, &sc, 7, &choice, 0);
         assert!(req.encode().is_ok());
         assert_eq!(req.num_pieces, 4);
