@@ -6,18 +6,18 @@
 //! MILP optimum. A collision without a usable key cuts only its sequence
 //! (the paper's no-good cut). With [`CrLimits::repairs`](crate::CrLimits),
 //! each solve is followed by checks of nearby sequences that avoid every
-//! known conflict (`incumbent::repair`): they teach conflicts without a solve
-//! each, and a collision-free one is the next solve's start (the answer is
-//! still the MILP's proven optimum). When the cuts leave no sequence, that
-//! proves no collision-free sequence exists in this space; then, or when
-//! the iteration or wall-time guard is spent with no collision-free sequence
-//! found, return the first (R-BILP) sequence flagged as colliding (at a
-//! guard with one found, the best found). Once a collision-free sequence is
-//! known, a solve only looks for a cheaper one (HiGHS's `objective_bound`,
-//! first solution found): proving each candidate optimal is what made the
-//! loop slow; the proof comes once, when nothing cheaper is left. The loop runs on the position-indexed
-//! MILP (rounds are what conflicts are about), for the total and the
-//! makespan objective. The oracle's interface is in `oracle.rs`; the
+//! known conflict (`incumbent::repair`): they teach conflicts without a
+//! solve each, and a collision-free one bounds the next solves. Once a
+//! collision-free sequence is known, a solve only looks for a cheaper one
+//! (HiGHS's `objective_bound`, first solution found): proving each
+//! candidate optimal is what made the loop slow; the proof comes once, when
+//! nothing cheaper is left, so the answer is still the MILP's optimum over
+//! the cut model. When the cuts leave no sequence, that proves no
+//! collision-free sequence exists in this space; then, or when the
+//! iteration or wall-time guard is spent with none found, return the first
+//! (R-BILP) sequence flagged as colliding (at a guard with one found, the
+//! best found). The loop runs on the position-indexed MILP (rounds are what
+//! conflicts are about), for the total and the makespan objective. The oracle's interface is in `oracle.rs`; the
 //! options, the [`Plan`] and the MILP (`SequenceModel`) in `planner.rs`.
 
 use crate::conflict::Conflict;
@@ -29,7 +29,6 @@ use crate::problem::{Metric, Problem};
 use crate::sequence::objective_value;
 use crate::sequence::Sequence;
 use crate::space::Space;
-use std::collections::HashSet;
 use std::time::{Duration, Instant};
 
 /// What the loop has learnt: the cuts in the model and the record of them.
@@ -41,8 +40,6 @@ struct Learnt {
     excluded: Vec<Vec<Vec<usize>>>,
     /// Every collision reported.
     collisions: Vec<Collision>,
-    /// Sequences the oracle found collision-free.
-    free: HashSet<Vec<Vec<usize>>>,
 }
 
 impl Learnt {
@@ -104,7 +101,6 @@ pub fn crbilp(
         conflicts: Vec::new(),
         excluded: Vec::new(),
         collisions: Vec::new(),
-        free: HashSet::new(),
     };
     timings.sequence_ms += ms(t);
     let repairs = if problem.num_pieces() >= o.limits.repair_from_pieces {
@@ -117,7 +113,7 @@ pub fn crbilp(
     let mut iteration_ms = Vec::new();
     let mut iterations = 0;
     let mut learn_ms = 0.0;
-    // One oracle call; `Some(true)` free, `Some(false)` collides (learnt).
+    // One oracle call: true when free; a collision is learnt.
     let mut check = |orders: &[Vec<usize>],
                      learnt: &mut Learnt,
                      timings: &mut Timings,
@@ -129,10 +125,7 @@ pub fn crbilp(
         let verdict = oracle.check(&seq);
         timings.collision_check_ms += ms(t);
         match verdict {
-            CollisionVerdict::Free => {
-                learnt.free.insert(orders.to_vec());
-                Ok(true)
-            }
+            CollisionVerdict::Free => Ok(true),
             CollisionVerdict::Collision(found) => {
                 let t = Instant::now();
                 learnt.learn(problem, orders, found)?;
@@ -172,9 +165,9 @@ pub fn crbilp(
         };
         let optimal = best.is_none();
         first.get_or_insert(orders.clone());
-        if learnt.free.contains(&orders)
-            || check(&orders, &mut learnt, &mut timings, &mut iterations)?
-        {
+        // Never a sequence checked before: a collision is cut, and a free
+        // one is the bound every later solve stays below.
+        if check(&orders, &mut learnt, &mut timings, &mut iterations)? {
             best = Some((value(&orders), orders));
             if optimal {
                 proven = true;
@@ -201,7 +194,6 @@ pub fn crbilp(
             if check(&near, &mut learnt, &mut timings, &mut iterations)? {
                 let v = value(&near);
                 if best.as_ref().is_none_or(|(c, _)| v < *c) {
-                    learnt.model.offer(&near);
                     best = Some((v, near));
                 }
                 break;

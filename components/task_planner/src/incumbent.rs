@@ -290,7 +290,7 @@ pub(crate) fn total_incumbents(
 /// local search with the violations first and the total second (a few
 /// seeded perturbations when it sticks); `None` when it finds none. CR-BILP
 /// checks it, so known conflicts are harvested without a MILP solve, and a
-/// collision-free one becomes the MILP's start.
+/// collision-free one bounds the next solves.
 pub(crate) fn repair(
     problem: &Problem,
     metric: Metric,

@@ -36,8 +36,6 @@ pub(crate) struct MakespanModel {
     /// The LP relaxation is still to be tried (total only: the makespan's
     /// maxima keep its LP fractional, measured, so it would only cost a solve).
     try_relaxation: bool,
-    /// It minimises the total (else the makespan).
-    total: bool,
     /// Number of columns.
     num_cols: usize,
     /// Total only: MIP starts, best first ([`total_incumbents`]); a cut drops
@@ -146,7 +144,6 @@ impl MakespanModel {
             w,
             e,
             try_relaxation: total,
-            total,
             num_cols,
             incumbents: Vec::new(),
         };
@@ -264,17 +261,6 @@ impl MakespanModel {
             self.milp.add_row(f64::NEG_INFINITY, *upper, terms)?;
         }
         Ok(!rows.is_empty())
-    }
-
-    /// Offers `orders` (a sequence of the space that no cut excludes) as the
-    /// first MIP start; total only (the makespan's maxima are not set).
-    pub fn offer(&mut self, orders: &[Vec<usize>]) {
-        if !self.total {
-            return;
-        }
-        if let Some(v) = self.values(orders) {
-            self.incumbents.insert(0, (orders.to_vec(), v));
-        }
     }
 
     /// The most rounds a sequence of the model has.

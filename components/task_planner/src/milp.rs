@@ -116,16 +116,39 @@ impl Milp {
 
     /// Solves; `Ok(None)` when infeasible, the column values when optimal.
     pub fn solve(&mut self) -> Result<Option<Vec<f64>>, PlanError> {
-        let model = self.model.take().ok_or(PlanError::Solver {
-            status: "model lost after a failed solve".into(),
-        })?;
+        self.run(false)
+    }
+
+    /// Solves for any solution with objective below `cutoff` (HiGHS's
+    /// `objective_bound`), stopping at the first it finds: `Ok(None)` when
+    /// it proves there is none. Cheaper than an optimum: nothing is proven
+    /// about the solution found, only about its absence.
+    pub fn solve_below(&mut self, cutoff: f64) -> Result<Option<Vec<f64>>, PlanError> {
+        let model = self.model_mut()?;
+        option(model, "objective_bound", cutoff)?;
+        option(model, "mip_max_improving_sols", 1)?;
+        let out = self.run(true);
+        if let Ok(model) = self.model_mut() {
+            option(model, "objective_bound", f64::INFINITY)?;
+            option(model, "mip_max_improving_sols", i32::MAX)?;
+        }
+        out
+    }
+
+    /// One HiGHS solve; with `first`, a solution at the solution limit or a
+    /// proof that none beats the objective bound are answers too.
+    fn run(&mut self, first: bool) -> Result<Option<Vec<f64>>, PlanError> {
+        let model = self.model.take().ok_or_else(lost)?;
         let solved = model.try_solve().map_err(|s| PlanError::Solver {
             status: format!("{s:?}"),
         })?;
-        let status = solved.status();
-        let out = match status {
+        let out = match solved.status() {
             HighsModelStatus::Optimal => Ok(Some(solved.get_solution().columns().to_vec())),
+            HighsModelStatus::ReachedSolutionLimit if first => {
+                Ok(Some(solved.get_solution().columns().to_vec()))
+            }
             HighsModelStatus::Infeasible => Ok(None),
+            HighsModelStatus::ObjectiveBound if first => Ok(None),
             other => Err(PlanError::Solver {
                 status: format!("{other:?}"),
             }),
@@ -134,46 +157,16 @@ impl Milp {
         out
     }
 
-    /// Solves for any solution with objective below `cutoff` (HiGHS's
-    /// `objective_bound`), stopping at the first it finds: `Ok(None)` when
-    /// it proves there is none. Cheaper than an optimum: nothing is proven
-    /// about the solution found, only about its absence.
-    pub fn solve_below(&mut self, cutoff: f64) -> Result<Option<Vec<f64>>, PlanError> {
-        let model = self.model.as_mut().ok_or(PlanError::Solver {
-            status: "model lost after a failed solve".into(),
-        })?;
-        option(model, "objective_bound", cutoff)?;
-        option(model, "mip_max_improving_sols", 1)?;
-        let model = self.model.take().ok_or(PlanError::Solver {
-            status: "model lost after a failed solve".into(),
-        })?;
-        let solved = model.try_solve().map_err(|s| PlanError::Solver {
-            status: format!("{s:?}"),
-        })?;
-        let status = solved.status();
-        let out = match status {
-            HighsModelStatus::Optimal | HighsModelStatus::ReachedSolutionLimit => {
-                Ok(Some(solved.get_solution().columns().to_vec()))
-            }
-            HighsModelStatus::Infeasible | HighsModelStatus::ObjectiveBound => Ok(None),
-            other => Err(PlanError::Solver {
-                status: format!("{other:?}"),
-            }),
-        };
-        let mut model = Model::from(solved);
-        option(&mut model, "objective_bound", f64::INFINITY)?;
-        option(&mut model, "mip_max_improving_sols", i32::MAX)?;
-        self.model = Some(model);
-        out
+    /// The model between solves.
+    fn model_mut(&mut self) -> Result<&mut Model, PlanError> {
+        self.model.as_mut().ok_or_else(lost)
     }
 
     /// Switches the next solves to the LP relaxation (warm-started dual
     /// simplex, no presolve) or back to the MIP.
     pub fn set_relaxation(&mut self, on: bool) -> Result<(), PlanError> {
         let presolve = self.presolve && !on;
-        let model = self.model.as_mut().ok_or(PlanError::Solver {
-            status: "model lost after a failed solve".into(),
-        })?;
+        let model = self.model_mut()?;
         option(model, "solve_relaxation", on)?;
         option(model, "presolve", if presolve { "on" } else { "off" })
     }
@@ -181,9 +174,7 @@ impl Milp {
     /// Offers HiGHS a feasible solution (every column's value) as the
     /// incumbent of the next solve; it prunes with it and still proves the optimum.
     pub fn set_start(&mut self, cols: &[f64]) -> Result<(), PlanError> {
-        let model = self.model.as_mut().ok_or(PlanError::Solver {
-            status: "model lost after a failed solve".into(),
-        })?;
+        let model = self.model_mut()?;
         model
             .try_set_solution(Some(cols), None, None, None)
             .map_err(|s| PlanError::Solver {
@@ -198,9 +189,7 @@ impl Milp {
         upper: f64,
         terms: &[(Col, f64)],
     ) -> Result<(), PlanError> {
-        let model = self.model.as_mut().ok_or(PlanError::Solver {
-            status: "model lost after a failed solve".into(),
-        })?;
+        let model = self.model_mut()?;
         model
             .try_add_row(lower..=upper, terms.iter().copied())
             .map_err(|s| PlanError::Solver {
@@ -216,6 +205,13 @@ fn option<V: HighsOptionValue>(model: &mut Model, name: &str, value: V) -> Resul
         .map_err(|_| PlanError::Solver {
             status: format!("HiGHS refused option {name}"),
         })
+}
+
+/// The error once a failed solve has lost the HiGHS model.
+fn lost() -> PlanError {
+    PlanError::Solver {
+        status: "model lost after a failed solve".into(),
+    }
 }
 
 /// Whether a binary column is set in a solution.

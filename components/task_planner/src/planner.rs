@@ -77,8 +77,8 @@ pub struct CrLimits {
     /// From `repair_from_pieces` pieces on: after
     /// each MILP solve, at most this many sequences near it that avoid every
     /// known conflict are checked too (found by local search), so conflicts
-    /// are learnt without a solve each and a collision-free one becomes the
-    /// MILP's start. 0: one check per solve, the paper's loop.
+    /// are learnt without a solve each and a collision-free one bounds the
+    /// next solves. 0: one check per solve, the paper's loop.
     pub repairs: usize,
     /// Below this many pieces a MILP solve costs less than a check
     /// (measured: ~1 ms against ~10 ms at 4 pieces), and only the MILP's
@@ -215,14 +215,6 @@ impl SequenceModel {
         match self {
             Self::Routing(m) => m.exclude(orders),
             Self::Positions(m) => m.exclude(orders),
-        }
-    }
-
-    /// Offers a sequence no cut excludes as the next MIP start (positions,
-    /// total objective; otherwise ignored).
-    pub fn offer(&mut self, orders: &[Vec<usize>]) {
-        if let Self::Positions(m) = self {
-            m.offer(orders);
         }
     }
 
