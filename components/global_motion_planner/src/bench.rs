@@ -1,7 +1,9 @@
 //! The crate's benchmarks (`tma bench`): collision verification of a 4-piece
 //! sequence and the three safe-point searches, on a seeded scenario of the
-//! committed cell. Set-up (loading the cell, planning the rounds) happens
-//! once, outside the measured closures; a set-up that fails is a
+//! committed cell planned by [`SimplePlanner`] (the motion-planner
+//! counterparts, `*_mp_*`, are `tma-cli`'s: this crate links no planner).
+//! Set-up (loading the cell, planning the rounds) happens once, outside the
+//! measured closures; a set-up that fails is a
 //! [`Bench::failed`] naming the benchmark and why, never a benchmark that
 //! silently vanishes.
 
@@ -39,9 +41,10 @@ pub(crate) fn colliding_case(cell: &Cell, seed_from: u64) -> Option<(RoundPlan, 
 
 const VERIFICATION: (&str, &str) = (
     "collision_verification_4",
-    "verify a planned 4-piece sequence (2 rounds) under simultaneous execution",
+    "verify a planned 4-piece sequence (2 rounds) under simultaneous execution, SimplePlanner trajectories",
 );
-const SAFE_POINT: &str = "hybrid safe point of a colliding round (0.1 s candidates)";
+const SAFE_POINT: &str =
+    "hybrid safe point of a colliding round, SimplePlanner trajectories (0.1 s candidates)";
 const SEARCHES: [(&str, SafePointSearch); 3] = [
     ("safe_point_binary", SafePointSearch::Binary),
     ("safe_point_exponential", SafePointSearch::Exponential),

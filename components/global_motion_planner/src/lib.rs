@@ -55,13 +55,18 @@ pub use planner::cache::CachedPlanner;
 pub use planner::simple::SimplePlanner;
 pub use planner::{motion_for, ArmPlanner, Goal};
 pub use strategy::coordinated::{coordinated, CoordinationOptions};
-pub use strategy::hybrid::{find_safe_point, hybrid, SafePoint, SafePointOptions};
+pub use strategy::hybrid::{
+    attempt_safe_point, find_safe_point, hybrid, hybrid_with, SafePoint, SafePointAttempt,
+    SafePointFinder, SafePointOptions,
+};
 pub use strategy::parallel::{parallel, ParallelOptions};
 pub use strategy::plan_sequence::{plan_sequence, plan_strategy, Planned, StrategyOptions};
 pub use strategy::safe_point::SafePointSearch;
 pub use strategy::sequential::sequential;
 pub use strategy::Strategy;
 pub use task::{PieceId, PieceTask, TaskSequence};
-pub use verify::conflicts::{check_sequence, check_task, Checked, Conflict, PieceState, RoundKey};
+pub use verify::conflicts::{
+    check_sequence, check_task, check_task_under, Checked, Conflict, PieceState, RoundKey,
+};
 pub use verify::summary::PlanSummary;
 pub use verify::{predict_rounds, verify_rounds, verify_sequence, PredictedCollision, Verdict};

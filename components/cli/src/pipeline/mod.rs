@@ -245,9 +245,35 @@ pub struct Session<'t> {
     cache: CachedPlanner<'t>,
 }
 
+/// What [`Session::plan_for`] asks the task planner for.
+#[derive(Clone, Debug)]
+pub struct Ask {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// What it minimises.
+    pub objective: Objective,
+    /// RSEQ's seed.
+    pub seed: u64,
+    /// Verify the sequence's simultaneous execution even when the algorithm
+    /// does not (CR-BILP always verifies).
+    pub check: bool,
+    /// The balance constraint (the task's by default).
+    pub balance: BalanceRule,
+    /// The strategy the sequence is for: CR-BILP verifies its candidates
+    /// under it ([`SequenceOracle::under`]); `None`: a simultaneous one.
+    pub under: Option<(Strategy, StrategyOptions)>,
+}
+
 impl Session<'_> {
-    /// Runs `algorithm`; with `check`, the sequence's simultaneous execution
-    /// is verified by the GMP (CR-BILP always verifies).
+    /// The session's cached motion planners (the trajectories `execute`
+    /// runs on), for studies that plan rounds themselves.
+    pub fn planner(&self) -> &dyn tma_global_motion_planner::ArmPlanner {
+        &self.cache
+    }
+
+    /// Runs `algorithm` in the task's balance for a simultaneous strategy;
+    /// with `check`, the sequence's simultaneous execution is verified by the
+    /// GMP (CR-BILP always verifies).
     pub fn plan(
         &self,
         algorithm: Algorithm,
@@ -255,23 +281,39 @@ impl Session<'_> {
         seed: u64,
         check: bool,
     ) -> anyhow::Result<Plan> {
-        let task = self.task;
-        let options = Options {
+        self.plan_for(&Ask {
+            algorithm,
             objective,
             seed,
-            balance: task.balance,
+            check,
+            balance: self.task.balance,
+            under: None,
+        })
+    }
+
+    /// Runs the task planner as `ask` says.
+    pub fn plan_for(&self, ask: &Ask) -> anyhow::Result<Plan> {
+        let task = self.task;
+        let algorithm = ask.algorithm;
+        let options = Options {
+            objective: ask.objective,
+            seed: ask.seed,
+            balance: ask.balance,
             ..Options::default()
         };
         let mut oracle = SequenceOracle::new(&task.cell, &self.cache, &task.pieces);
+        if let Some((strategy, o)) = &ask.under {
+            oracle = oracle.under(*strategy, *o);
+        }
         let mut checked = || {
             plan(&task.problem, algorithm, &options, Some(&mut oracle)).map_err(|e| task.explain(e))
         };
         // BILP's sequence may be invalid (not executable): checked only when valid.
-        if algorithm == Algorithm::CrBilp || (check && algorithm != Algorithm::Bilp) {
+        if algorithm == Algorithm::CrBilp || (ask.check && algorithm != Algorithm::Bilp) {
             return checked();
         }
         let result = plan(&task.problem, algorithm, &options, None).map_err(|e| task.explain(e))?;
-        if check && result.valid {
+        if ask.check && result.valid {
             return checked();
         }
         Ok(result)
@@ -317,11 +359,17 @@ pub fn run(cell: Arc<Cell>, scenario: &Scenario, o: &PipelineOptions) -> anyhow:
     let mut task = Task::new(cell, scenario)?;
     task.balance = o.balance;
     let session = task.session();
-    let check = o.check || o.strategy.is_some();
-    let plan = session.plan(o.algorithm, o.objective, o.seed, check)?;
+    let opts = strategy_options(o.safe_point);
+    let plan = session.plan_for(&Ask {
+        algorithm: o.algorithm,
+        objective: o.objective,
+        seed: o.seed,
+        check: o.check || o.strategy.is_some(),
+        balance: o.balance,
+        under: o.strategy.map(|s| (s, opts)),
+    })?;
     let mut report = task.report(&plan);
     if let Some(strategy) = o.strategy {
-        let opts = strategy_options(o.safe_point);
         match session.execute(&plan, strategy, &opts) {
             Ok(planned) => add_execution(&mut report, &planned, &opts),
             Err(e) => {

@@ -14,8 +14,9 @@ use tma_cell::table_pieces::Scene;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::Cell;
 use tma_global_motion_planner::{
-    check_task, ArmPlanner, CachedPlanner, Checked, Conflict, GmpError, Goal, PieceId, PieceState,
-    PieceTask, PredictedCollision, Result, RoundKey, TaskSequence,
+    check_task, check_task_under, ArmPlanner, CachedPlanner, Checked, Conflict, GmpError, Goal,
+    PieceId, PieceState, PieceTask, PredictedCollision, Result, RoundKey, Strategy,
+    StrategyOptions, TaskSequence,
 };
 use tma_task_planner::{
     Arc, ArmInput, Collision, CollisionOracle, CollisionVerdict, CostTable, PieceCondition,
@@ -158,6 +159,8 @@ pub struct SequenceOracle<'a> {
     cell: &'a Cell,
     planner: CachedPlanner<'a>,
     pieces: HashMap<PieceId, PieceTask>,
+    /// The strategy the sequence will be executed by (`None`: a simultaneous one).
+    under: Option<(Strategy, StrategyOptions)>,
     /// Every verdict so far, in order.
     pub verdicts: Vec<Checked>,
 }
@@ -169,14 +172,26 @@ impl<'a> SequenceOracle<'a> {
             cell,
             planner: CachedPlanner::new(planner),
             pieces: pieces.iter().map(|p| (p.id, *p)).collect(),
+            under: None,
             verdicts: Vec::new(),
         }
+    }
+
+    /// Checks for execution by `strategy` ([`check_task_under`]: under the
+    /// sequential one the arms never meet), as the GMP process does for the
+    /// task's strategy.
+    pub fn under(mut self, strategy: Strategy, options: StrategyOptions) -> Self {
+        self.under = Some((strategy, options));
+        self
     }
 
     /// The conflicts of a task-planner sequence.
     pub fn verdict(&self, seq: &Sequence) -> Result<Checked> {
         let task = task_sequence(self.cell, seq, &self.pieces)?;
-        check_task(self.cell, &task, &self.planner)
+        match &self.under {
+            Some((strategy, o)) => check_task_under(self.cell, &task, &self.planner, *strategy, o),
+            None => check_task(self.cell, &task, &self.planner),
+        }
     }
 }
 

@@ -92,3 +92,46 @@ fn crbilp_stops_on_the_gmp_verdict_and_every_verdict_matches_an_independent_veri
     assert!(tasks >= 6, "only {tasks} tasks");
     eprintln!("{found_free_after_collision}/{tasks} tasks: CR-BILP found a collision-free sequence after a colliding R-BILP one");
 }
+
+#[test]
+fn under_the_sequential_strategy_crbilp_keeps_rbilps_sequence_where_it_collides_simultaneously() {
+    let cell = cell();
+    let planner = SimplePlanner::new(&cell);
+    let mut colliding = 0;
+    for seed in 0..8u64 {
+        let Some(seq) = sequence(&cell, 4, seed, Sharing::Nearest) else {
+            continue;
+        };
+        let pieces: Vec<PieceTask> = seq.per_arm.iter().flatten().copied().collect();
+        let pb = problem(&cell, &planner, &pieces);
+        let first = rbilp(&pb, &Options::default()).unwrap_or_else(|e| panic!("{e}"));
+        let simultaneous = SequenceOracle::new(&cell, &planner, &pieces)
+            .verdict(&first.sequence)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        if simultaneous.is_free() {
+            continue;
+        }
+        colliding += 1;
+        let mut oracle = SequenceOracle::new(&cell, &planner, &pieces)
+            .under(Strategy::Sequential, StrategyOptions::default());
+        let plan = crbilp(&pb, &Options::default(), &mut oracle).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            (plan.iterations, plan.collision_free),
+            (1, Some(true)),
+            "seed {seed}: the sequential check accepts the first candidate"
+        );
+        assert_eq!(plan.sequence.orders, first.sequence.orders, "seed {seed}");
+        // The hybrid strategy checks simultaneous execution again.
+        let hybrid = SequenceOracle::new(&cell, &planner, &pieces)
+            .under(Strategy::Hybrid, StrategyOptions::default());
+        let verdict = hybrid
+            .verdict(&first.sequence)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            verdict.conflicts.len(),
+            simultaneous.conflicts.len(),
+            "seed {seed}"
+        );
+    }
+    assert!(colliding >= 1, "no seed's R-BILP sequence collides");
+}

@@ -16,7 +16,7 @@
 //! [`run`] learns tasks from `TMA_TASK_REQUEST` (by `request_id`), answers
 //! `TMA_SEQUENCE` candidates with `TMA_SEQUENCE_FEEDBACK` (every conflict
 //! with its round motions and context,
-//! [`crate::verify::conflicts::check_task`]), and plans, publishes and
+//! [`crate::verify::conflicts::check_task_under`] the task's strategy), and plans, publishes and
 //! executes final sequences, reporting in `TMA_TASK_STATUS`. Motions come
 //! from the motion planner processes ([`BusPlanner`], cached per task); bad
 //! bus input and missing peers are errors in the replies, never panics or
@@ -44,7 +44,7 @@ use crate::node::readiness::BridgeReadiness;
 use crate::node::task_request::{parse_task, sequence_of, TaskSpec};
 use crate::planner::cache::CachedPlanner;
 use crate::strategy::plan_sequence::plan_sequence;
-use crate::verify::conflicts::check_task;
+use crate::verify::conflicts::check_task_under;
 use crate::verify::summary::PlanSummary;
 use std::collections::HashMap;
 use std::sync::mpsc::Receiver;
@@ -298,7 +298,8 @@ fn candidate(lcm: &Lcm, cell: &Cell, task: &mut Task, seq: &tma::Sequence) {
     let fb = match sequence_of(cell, &task.spec, seq) {
         Err(e) => feedback_error(seq.request_id, seq.iteration, &e.to_string()),
         Ok(s) => {
-            let checked = check_task(cell, &s, &task.planner);
+            let spec = &task.spec;
+            let checked = check_task_under(cell, &s, &task.planner, spec.strategy, &spec.options);
             let ms = began.elapsed().as_secs_f64() * 1e3;
             task.planning_ms += ms;
             feedback(seq.request_id, seq.iteration, &checked, ms)

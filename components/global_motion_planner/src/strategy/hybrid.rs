@@ -58,7 +58,9 @@ pub struct SafePoint {
     pub first: usize,
     /// Time into the round's trajectories, s.
     pub at_s: f64,
-    /// Predicate evaluations (geometric checks, not counting the one reversed check).
+    /// Predicate evaluations made, over both orders when the preferred one
+    /// had no safe candidate (geometric checks, not counting the reversed
+    /// check of each order).
     pub evaluations: usize,
 }
 
@@ -137,6 +139,54 @@ pub fn candidates(collision_s: f64, opts: &SafePointOptions) -> (f64, usize) {
     (h, ((collision_s / h).ceil() as usize).max(1))
 }
 
+/// What one safe-point search of a round did: its answer and the predicate
+/// evaluations it made, found or not (the safe-point study reports both).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SafePointAttempt {
+    /// The safe point; `None` when no candidate is safe in either order.
+    pub found: Option<SafePoint>,
+    /// Predicate evaluations over both orders tried (as [`SafePoint::evaluations`]).
+    pub evaluations: usize,
+    /// Candidates per order (`0, h, …, (n−1)·h`, [`candidates`]).
+    pub candidates: usize,
+}
+
+/// [`find_safe_point`] with what the search cost, also when it finds nothing.
+pub fn attempt_safe_point(
+    cell: &Cell,
+    pair: &[RoundMotion; 2],
+    collision_s: f64,
+    opts: &SafePointOptions,
+) -> SafePointAttempt {
+    let (h, n) = candidates(collision_s, opts);
+    let preferred = nearer_first(pair, collision_s);
+    let mut evaluations = 0;
+    for first in [preferred, 1 - preferred] {
+        let p = SafePointPredicate::new(cell, &pair[first], &pair[1 - first]);
+        let found = search(opts.search, n, |i| {
+            evaluations += 1;
+            p.safe(i as f64 * h)
+        });
+        if let Some(f) = found {
+            let sp = SafePoint {
+                first,
+                at_s: f.index as f64 * h,
+                evaluations,
+            };
+            return SafePointAttempt {
+                found: Some(sp),
+                evaluations,
+                candidates: n,
+            };
+        }
+    }
+    SafePointAttempt {
+        found: None,
+        evaluations,
+        candidates: n,
+    }
+}
+
 /// The safe point of a round whose first collision is at `collision_s`
 /// (see the module docs); `None` when no candidate is safe in either order.
 pub fn find_safe_point(
@@ -145,24 +195,7 @@ pub fn find_safe_point(
     collision_s: f64,
     opts: &SafePointOptions,
 ) -> Option<SafePoint> {
-    let (h, n) = candidates(collision_s, opts);
-    let preferred = nearer_first(pair, collision_s);
-    let mut evaluations = 0;
-    for first in [preferred, 1 - preferred] {
-        let p = SafePointPredicate::new(cell, &pair[first], &pair[1 - first]);
-        let found = search(opts.search, n, |i| p.safe(i as f64 * h));
-        match found {
-            Some(f) => {
-                return Some(SafePoint {
-                    first,
-                    at_s: f.index as f64 * h,
-                    evaluations: evaluations + f.evaluations,
-                });
-            }
-            None => evaluations += n,
-        }
-    }
-    None
+    attempt_safe_point(cell, pair, collision_s, opts).found
 }
 
 /// Appends one round to the timelines at the safe point `sp`.
@@ -202,9 +235,29 @@ pub fn hybrid(
     rounds: &RoundPlan,
     opts: &SafePointOptions,
 ) -> Result<ExecutionPlan> {
+    hybrid_with(cell, planner, rounds, &mut |_, pair, c| {
+        find_safe_point(cell, pair, c.time_s, opts)
+    })
+}
+
+/// Where [`hybrid_with`] gets the safe point of a colliding round: from the
+/// round index, the round's pair and its first collision (`None`: no safe point).
+pub type SafePointFinder<'f> =
+    dyn FnMut(usize, &[RoundMotion; 2], &PredictedCollision) -> Option<SafePoint> + 'f;
+
+/// [`hybrid`] with the safe point of each colliding round given by `find`
+/// (round index, the round's pair as the hybrid runs it, its first
+/// collision): the safe-point study times every search on exactly the
+/// rounds the hybrid resolves, and continues with one of them.
+pub fn hybrid_with(
+    cell: &Cell,
+    planner: &dyn ArmPlanner,
+    rounds: &RoundPlan,
+    find: &mut SafePointFinder,
+) -> Result<ExecutionPlan> {
     let mut resolve =
         |arms: &mut [ArmTimeline; 2], r: usize, pair: &[RoundMotion; 2], c: &PredictedCollision| {
-            let sp = find_safe_point(cell, pair, c.time_s, opts)?;
+            let sp = find(r, pair, c)?;
             push_at_safe_point(cell, arms, r, pair, &sp);
             Some(Resolution::SafePoint {
                 at_s: sp.at_s,

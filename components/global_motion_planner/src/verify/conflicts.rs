@@ -35,6 +35,8 @@ use crate::plan::motion::Motion;
 use crate::plan::rounds::{plan_rounds, PlannedSegment, RoundMotion, RoundPlan};
 use crate::plan::table::TablePlan;
 use crate::planner::{ArmPlanner, Goal};
+use crate::strategy::plan_sequence::{plan_sequence, StrategyOptions};
+use crate::strategy::Strategy;
 use crate::task::{PieceId, TaskSequence};
 use crate::verify::{check_round, PredictedCollision};
 use serde::Serialize;
@@ -157,6 +159,29 @@ pub fn check_sequence(cell: &Cell, plan: &RoundPlan, planner: &dyn ArmPlanner) -
 /// Plans the rounds of `seq` with `planner`, then [`check_sequence`].
 pub fn check_task(cell: &Cell, seq: &TaskSequence, planner: &dyn ArmPlanner) -> Result<Checked> {
     check_sequence(cell, &plan_rounds(cell, seq, planner)?, planner)
+}
+
+/// CR-BILP's check of `seq` for the strategy it will be executed by. The
+/// simultaneous strategies move both arms in each round: [`check_task`].
+/// Under the sequential strategy the arms never move together (the paper:
+/// CR-BILP's and R-BILP's sequences are then the same), so the check is the
+/// sequential plan itself: free when it plans and verifies (the waiting arm
+/// parked where it is in the way), an error when it cannot.
+pub fn check_task_under(
+    cell: &Cell,
+    seq: &TaskSequence,
+    planner: &dyn ArmPlanner,
+    strategy: Strategy,
+    opts: &StrategyOptions,
+) -> Result<Checked> {
+    if strategy != Strategy::Sequential {
+        return check_task(cell, seq, planner);
+    }
+    let planned = plan_sequence(cell, planner, seq, strategy, opts)?;
+    Ok(Checked {
+        conflicts: Vec::new(),
+        closest_m: planned.plan.check.closest_m,
+    })
 }
 
 /// The cell with its piece margin widened by [`CONTEXT_SLACK_M`].
