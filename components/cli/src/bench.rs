@@ -29,6 +29,8 @@ fn all() -> Vec<Bench> {
     v.extend(tma_task_planner::benches());
     v.extend(tma_global_motion_planner::benches());
     v.extend(crate::pipeline::benches::benches());
+    v.extend(crate::experiment::mujoco_bench::benches());
+    v.extend(crate::experiment::safe_point_study::benches());
     v
 }
 

@@ -30,10 +30,11 @@ fn a_small_experiment_writes_the_csv_tables_and_figures() {
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
     assert_eq!(header[0], "config");
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    // 8 variants × 2 strategies per configuration, fewer only where BILP is invalid (one row then).
+    // 10 variants (the capped ones too: the default space is uncapped) × 2
+    // strategies per configuration, fewer only where BILP is invalid (one row then).
     for c in ["0", "1"] {
         let n = rows.iter().filter(|r| r[0] == c).count();
-        assert!((15..=16).contains(&n), "configuration {c}: {n} rows\n{csv}");
+        assert!((19..=20).contains(&n), "configuration {c}: {n} rows\n{csv}");
     }
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or(usize::MAX);
     let (alg, strat, exec) = (

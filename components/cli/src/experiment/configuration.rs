@@ -12,8 +12,9 @@
 //! does it, so 4-piece results never change.
 
 use crate::experiment::mujoco::{MujocoRun, Physics};
+use crate::experiment::safe_point_study::{study, SafePointSample};
 use crate::pipeline::report::serde_name;
-use crate::pipeline::{strategy_options, Session, Task};
+use crate::pipeline::{strategy_options, Ask, Session, Task};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -36,17 +37,91 @@ pub fn is_skipped(r: &VariantRun) -> bool {
 /// Random sequences per configuration for the Section 4.2 comparison.
 pub const RANDOM_SEQUENCES: usize = 500;
 
-/// The algorithm variants run on every configuration: (label, algorithm, objective).
-pub const VARIANTS: [(&str, Algorithm, Objective); 8] = [
-    ("bilp", Algorithm::Bilp, Objective::Total),
-    ("r-bilp", Algorithm::RBilp, Objective::Total),
-    ("cr-bilp", Algorithm::CrBilp, Objective::Total),
-    ("bseq", Algorithm::Bseq, Objective::Total),
-    ("wseq", Algorithm::Wseq, Objective::Total),
-    ("rseq", Algorithm::Rseq, Objective::Total),
-    ("r-bilp/makespan", Algorithm::RBilp, Objective::Makespan),
-    ("cr-bilp/makespan", Algorithm::CrBilp, Objective::Makespan),
+/// The algorithm variants run on every configuration: (label, algorithm,
+/// objective, capped). A capped variant plans in the capped space
+/// ([`BalanceRule::Auto`], ⌈p/K⌉ pieces per arm) whatever the experiment's
+/// balance; it is left out when the experiment's space is that one.
+pub const VARIANTS: [(&str, Algorithm, Objective, bool); 10] = [
+    ("bilp", Algorithm::Bilp, Objective::Total, false),
+    ("r-bilp", Algorithm::RBilp, Objective::Total, false),
+    ("cr-bilp", Algorithm::CrBilp, Objective::Total, false),
+    ("bseq", Algorithm::Bseq, Objective::Total, false),
+    ("wseq", Algorithm::Wseq, Objective::Total, false),
+    ("rseq", Algorithm::Rseq, Objective::Total, false),
+    (
+        "r-bilp/makespan",
+        Algorithm::RBilp,
+        Objective::Makespan,
+        false,
+    ),
+    (
+        "cr-bilp/makespan",
+        Algorithm::CrBilp,
+        Objective::Makespan,
+        false,
+    ),
+    ("r-bilp/capped", Algorithm::RBilp, Objective::Total, true),
+    ("cr-bilp/capped", Algorithm::CrBilp, Objective::Total, true),
 ];
+
+/// How the error of a capped variant starts when the experiment's space is the capped one.
+pub const SAME_SPACE: &str = "same space:";
+
+/// The search-space definitions whose feasible-sequence counts the
+/// experiment reports, beside the paper's "24 to 96" per configuration.
+pub const SPACES: [Definition; 5] = [
+    Definition::Rule(BalanceRule::Strict),
+    Definition::Rule(BalanceRule::Auto),
+    Definition::Rule(BalanceRule::Tightest),
+    Definition::AtLeastOnePerArm,
+    Definition::Rule(BalanceRule::Off),
+];
+
+/// A definition of the task planner's space: one of its balance rules, or
+/// every arm at least one piece with no cap (a definition the paper's count
+/// might use; not a planner rule).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Definition {
+    /// A [`BalanceRule`].
+    Rule(BalanceRule),
+    /// No cap, no arm idle.
+    AtLeastOnePerArm,
+}
+
+impl Definition {
+    /// How `tables.md` names it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Definition::Rule(BalanceRule::Strict) => {
+                "cap ⌈p/K⌉ (strict: none where reach forbids it)"
+            }
+            Definition::Rule(BalanceRule::Auto) => {
+                "cap ⌈p/K⌉, dropped where reach forbids it (auto)"
+            }
+            Definition::Rule(BalanceRule::Tightest) => "smallest cap reach admits (tightest)",
+            Definition::Rule(BalanceRule::Off) => "no cap (off)",
+            Definition::AtLeastOnePerArm => "at least one piece per arm, no cap",
+        }
+    }
+
+    /// Its feasible sequences on `problem` (0 when the rule admits none).
+    pub fn count(self, problem: &Problem) -> f64 {
+        let rule = match self {
+            Definition::Rule(r) => r,
+            Definition::AtLeastOnePerArm => BalanceRule::Off,
+        };
+        let Ok(space) = Space::new(problem, true, rule) else {
+            return 0.0;
+        };
+        let layers = assignment_layers(&space);
+        layers.last().map_or(0.0, |last| {
+            last.iter()
+                .filter(|(c, _)| self != Definition::AtLeastOnePerArm || c.iter().all(|&n| n > 0))
+                .map(|(counts, n)| n * orders(counts))
+                .sum()
+        })
+    }
+}
 
 /// One strategy's execution of a variant's sequence.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,6 +138,42 @@ pub struct Execution {
     pub error: Option<String>,
     /// The plan run in MuJoCo (with `--mujoco` and a plan).
     pub mujoco: Option<MujocoRun>,
+    /// The sequence, when the task planner planned it for this strategy
+    /// (CR-BILP under the sequential strategy); `None`: the variant's.
+    pub own: Option<Sequenced>,
+}
+
+/// What the task planner did for one execution's sequence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sequenced {
+    /// Estimated total, s.
+    pub estimated_total_s: f64,
+    /// Estimated round-synchronised makespan, s.
+    pub makespan_s: f64,
+    /// Rounds.
+    pub rounds: usize,
+    /// Task planner iterations.
+    pub iterations: usize,
+    /// The GMP's verdict under the strategy.
+    pub collision_free: Option<bool>,
+    /// Sequence calculation, ms.
+    pub sequence_ms: f64,
+    /// Collision check, ms.
+    pub collision_check_ms: f64,
+}
+
+impl Sequenced {
+    fn of(plan: &Plan) -> Self {
+        Self {
+            estimated_total_s: plan.sequence.estimated_total_s,
+            makespan_s: plan.sequence.makespan_s,
+            rounds: plan.sequence.rounds.len(),
+            iterations: plan.iterations,
+            collision_free: plan.collision_free,
+            sequence_ms: plan.timings.sequence_ms,
+            collision_check_ms: plan.timings.collision_check_ms,
+        }
+    }
 }
 
 /// One variant on one configuration.
@@ -105,12 +216,19 @@ pub struct ConfigResult {
     pub seed: u64,
     /// The motion planners' estimates, ms.
     pub estimate_ms: f64,
+    /// Feasible sequences of the experiment's space.
+    pub feasible: f64,
+    /// Feasible sequences per [`SPACES`] definition.
+    pub feasible_by_definition: Vec<f64>,
     /// Mean estimated total of [`RANDOM_SEQUENCES`] random feasible sequences, s.
     pub random_mean_s: f64,
     /// Per variant, in [`VARIANTS`] order.
     pub runs: Vec<VariantRun>,
     /// Wall time of every plan simulated in MuJoCo (shared plans once), s.
     pub mujoco_wall_s: Vec<f64>,
+    /// With the hybrid strategy: the three safe-point searches on every
+    /// round of every distinct sequence that needs a safe point.
+    pub safe_points: Vec<SafePointSample>,
     /// Why the configuration could not be set up.
     pub error: Option<String>,
 }
@@ -131,6 +249,7 @@ pub fn execution(
             gmp_ms: p.rounds_ms + p.strategy_ms,
             error: None,
             mujoco: physics.map(|m| m.execute(&p.plan)),
+            own: None,
         },
         Err(e) => Execution {
             strategy,
@@ -139,13 +258,18 @@ pub fn execution(
             gmp_ms: 0.0,
             error: Some(format!("{e:#}")),
             mujoco: None,
+            own: None,
         },
     }
 }
 
+/// Every strategy's execution of `plan` (`ask` made it). CR-BILP verifies
+/// its candidates under the strategy that executes them, so under the
+/// sequential strategy (the arms never meet) it plans again for it.
 fn execute_all(
     session: &Session,
-    plan: &tma_task_planner::Plan,
+    ask: &Ask,
+    plan: &Plan,
     strategies: &[Strategy],
     safe_point: SafePointSearch,
     physics: Option<Physics>,
@@ -155,12 +279,28 @@ fn execute_all(
     strategies
         .iter()
         .map(|&strategy| {
+            let own = (ask.algorithm == Algorithm::CrBilp && strategy == Strategy::Sequential)
+                .then(|| {
+                    session.plan_for(&Ask {
+                        under: Some((strategy, opts)),
+                        ..ask.clone()
+                    })
+                });
+            let plan = match &own {
+                Some(Ok(p)) => p,
+                Some(Err(e)) => return execution(strategy, Err(anyhow::anyhow!("{e:#}")), None),
+                None => plan,
+            };
             let key = (plan.sequence.orders.clone(), strategy.name());
-            if let Some(e) = done.get(&key) {
-                return e.clone();
-            }
-            let e = execution(strategy, session.execute(plan, strategy, &opts), physics);
-            done.insert(key, e.clone());
+            let mut e = match done.get(&key) {
+                Some(e) => e.clone(),
+                None => {
+                    let e = execution(strategy, session.execute(plan, strategy, &opts), physics);
+                    done.insert(key, e.clone());
+                    e
+                }
+            };
+            e.own = own.is_some().then(|| Sequenced::of(plan));
             e
         })
         .collect()
@@ -354,9 +494,12 @@ pub fn run_config(
         config,
         seed,
         estimate_ms: f64::NAN,
+        feasible: f64::NAN,
+        feasible_by_definition: Vec::new(),
         random_mean_s: f64::NAN,
         runs: Vec::new(),
         mujoco_wall_s: Vec::new(),
+        safe_points: Vec::new(),
         error: None,
     };
     let setup = Scenario::random(cell, pieces, seed)
@@ -371,6 +514,8 @@ pub fn run_config(
     };
     task.balance = balance;
     out.estimate_ms = task.estimate_ms;
+    out.feasible = Definition::Rule(balance).count(&task.problem);
+    out.feasible_by_definition = SPACES.iter().map(|d| d.count(&task.problem)).collect();
     out.random_mean_s = random_mean(&task, RANDOM_SEQUENCES, seed).unwrap_or(f64::NAN);
     let session = task.session();
     let physics = mujoco.map(|models| Physics {
@@ -378,12 +523,13 @@ pub fn run_config(
         scenario: &scenario,
     });
     let mut done = HashMap::new();
+    let mut studied = std::collections::HashSet::new();
     // Beyond the enumeration limit: BSEQ and WSEQ skipped, RSEQ sampled.
     let beyond = Space::new(&task.problem, true, task.balance)
         .ok()
         .map(|s| (sequence_count(&s), s))
         .filter(|(n, _)| *n > DEFAULT_LIMIT as f64);
-    for (v, (_, algorithm, objective)) in VARIANTS.iter().enumerate() {
+    for (v, &(_, algorithm, objective, capped)) in VARIANTS.iter().enumerate() {
         let mut run = VariantRun {
             variant: v,
             valid: false,
@@ -399,6 +545,21 @@ pub fn run_config(
             executions: Vec::new(),
             error: None,
         };
+        if capped && balance == BalanceRule::Auto {
+            run.error = Some(format!(
+                "{SAME_SPACE} the experiment's space is the capped one"
+            ));
+            out.runs.push(run);
+            continue;
+        }
+        let ask = Ask {
+            algorithm,
+            objective,
+            seed,
+            check: true,
+            balance: if capped { BalanceRule::Auto } else { balance },
+            under: None,
+        };
         let planned = match (&beyond, algorithm) {
             (Some((n, _)), Algorithm::Bseq | Algorithm::Wseq) => {
                 run.error = Some(format!(
@@ -408,9 +569,9 @@ pub fn run_config(
                 continue;
             }
             (Some((_, space)), Algorithm::Rseq) => {
-                sampled_rseq(&task.problem, space, *objective, seed)
+                sampled_rseq(&task.problem, space, objective, seed)
             }
-            _ => session.plan(*algorithm, *objective, seed, true),
+            _ => session.plan_for(&ask),
         };
         match planned {
             Ok(plan) => {
@@ -423,9 +584,17 @@ pub fn run_config(
                 (run.conflict_cuts, run.exhausted) = (plan.conflict_cuts, plan.exhausted);
                 run.sequence_ms = plan.timings.sequence_ms;
                 run.collision_check_ms = plan.timings.collision_check_ms;
+                let fresh = studied.insert(plan.sequence.orders.clone());
+                if plan.valid && fresh && strategies.contains(&Strategy::Hybrid) {
+                    let opts = strategy_options(safe_point);
+                    // A sequence the hybrid cannot plan says so in its rows.
+                    out.safe_points
+                        .extend(study(&session, &plan, &opts).unwrap_or_default());
+                }
                 if plan.valid {
-                    run.executions =
-                        execute_all(&session, &plan, strategies, safe_point, physics, &mut done);
+                    run.executions = execute_all(
+                        &session, &ask, &plan, strategies, safe_point, physics, &mut done,
+                    );
                 }
             }
             Err(e) => run.error = Some(format!("{e:#}")),
@@ -440,7 +609,7 @@ pub fn run_config(
 }
 
 /// The CSV header of [`csv_rows`].
-pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,conflict_cuts,no_free_sequence,executed_makespan_s,predicted_collisions,gmp_ms,error,executed_s,arm_arm_contacts,unplanned_piece_contacts,pieces_placed,pieces_total,execution_error";
+pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,conflict_cuts,no_free_sequence,executed_makespan_s,predicted_collisions,gmp_ms,error,executed_s,arm_arm_contacts,unplanned_piece_contacts,pieces_placed,pieces_total,execution_error,estimate_ms,feasible_sequences,balance";
 
 fn field(x: f64) -> String {
     if x.is_finite() {
@@ -451,20 +620,38 @@ fn field(x: f64) -> String {
 }
 
 /// One CSV line per variant × strategy (one with an empty strategy when
-/// nothing was executed).
-pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
+/// nothing was executed; none for a capped variant in the capped space). A
+/// strategy the task planner planned its own sequence for (CR-BILP,
+/// sequential) has that sequence's columns.
+pub fn csv_rows(c: &ConfigResult, balance: BalanceRule) -> Vec<String> {
     let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
+    let tail = |capped: bool| {
+        let b = if capped { BalanceRule::Auto } else { balance };
+        format!(
+            "{},{},{}",
+            field(c.estimate_ms),
+            field(c.feasible),
+            serde_name(&b)
+        )
+    };
     if let Some(e) = &c.error {
         return vec![format!(
-            "{},{},,,,,,,,,,,,,,,,,{},,,,,,",
+            "{},{},,,,,,,,,,,,,,,,,{},,,,,,,{}",
             c.config,
             c.seed,
-            quote(e)
+            quote(e),
+            tail(false)
         )];
     }
     let mut rows = Vec::new();
     for r in &c.runs {
-        let (_, algorithm, objective) = VARIANTS[r.variant];
+        let (_, algorithm, objective, capped) = VARIANTS[r.variant];
+        if r.error
+            .as_deref()
+            .is_some_and(|e| e.starts_with(SAME_SPACE))
+        {
+            continue;
+        }
         let head = format!(
             "{},{},{},{}",
             c.config,
@@ -472,22 +659,35 @@ pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
             serde_name(&algorithm),
             serde_name(&objective)
         );
-        let common = format!(
-            "{},{},{},{},{},{},{},{},{},{}",
-            r.valid,
-            r.rounds,
-            field(r.estimated_total_s),
-            field(r.makespan_s),
-            r.iterations,
-            r.collision_free.map_or(String::new(), |b| b.to_string()),
-            field(r.sequence_ms),
-            field(r.collision_check_ms),
-            r.conflict_cuts,
-            r.exhausted
-        );
+        let own = |o: Option<&Sequenced>| {
+            let d = Sequenced {
+                estimated_total_s: r.estimated_total_s,
+                makespan_s: r.makespan_s,
+                rounds: r.rounds,
+                iterations: r.iterations,
+                collision_free: r.collision_free,
+                sequence_ms: r.sequence_ms,
+                collision_check_ms: r.collision_check_ms,
+            };
+            let q = o.unwrap_or(&d);
+            format!(
+                "{},{},{},{},{},{},{},{},{},{}",
+                r.valid,
+                q.rounds,
+                field(q.estimated_total_s),
+                field(q.makespan_s),
+                q.iterations,
+                q.collision_free.map_or(String::new(), |b| b.to_string()),
+                field(q.sequence_ms),
+                field(q.collision_check_ms),
+                r.conflict_cuts,
+                r.exhausted
+            )
+        };
+        let tail = tail(capped);
         if r.executions.is_empty() {
             let err = r.error.as_deref().map_or(String::new(), quote);
-            rows.push(format!("{head},,{common},,,,{err},,,,,,"));
+            rows.push(format!("{head},,{},,,,{err},,,,,,,{tail}", own(None)));
         }
         for e in &r.executions {
             let mujoco = e.mujoco.as_ref().map_or(",,,,,".to_string(), |m| {
@@ -502,8 +702,9 @@ pub fn csv_rows(c: &ConfigResult) -> Vec<String> {
                 )
             });
             rows.push(format!(
-                "{head},{},{common},{},{},{},{},{mujoco}",
+                "{head},{},{},{},{},{},{},{mujoco},{tail}",
                 e.strategy.name(),
+                own(e.own.as_ref()),
                 field(e.makespan_s),
                 e.predicted,
                 field(e.gmp_ms),
@@ -570,6 +771,62 @@ mod tests {
             assert!((130..=270).contains(c), "{o:?} drawn {c} times of {n}");
         }
         assert!(sample_sequences(&space(vec![vec![false; 2]; 2], None), 3, 0).is_empty());
+    }
+
+    /// Two arms, `p` pieces, arm 1 not reaching the pieces in `left_only`.
+    fn two_arms(p: usize, left_only: &[usize]) -> Problem {
+        let reach = |arm: usize| {
+            let mut r = tma_task_planner::Reach::all(p);
+            for &i in left_only.iter().filter(|_| arm == 1) {
+                r.pick[i] = false;
+            }
+            r
+        };
+        Problem {
+            pieces: (0..p as u32).collect(),
+            arms: ["left", "right"]
+                .iter()
+                .enumerate()
+                .map(|(k, name)| tma_task_planner::ArmInput {
+                    name: (*name).into(),
+                    reach: reach(k),
+                    time: tma_task_planner::CostTable::from_fn(p, |_| 1.0),
+                    distance: None,
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn every_space_definition_counts_what_the_enumeration_visits() {
+        let n = |pb: &Problem, d: Definition| d.count(pb) as u64;
+        // All reachable, 4 pieces: cap 2 gives C(4,2)·2!·2! = 24; no cap
+        // Σ C(4,k)·k!·(4−k)! = 120; no arm idle 120 − 2·4! = 72.
+        let all = two_arms(4, &[]);
+        assert_eq!(n(&all, Definition::Rule(BalanceRule::Strict)), 24);
+        assert_eq!(n(&all, Definition::Rule(BalanceRule::Auto)), 24);
+        assert_eq!(n(&all, Definition::Rule(BalanceRule::Off)), 120);
+        assert_eq!(n(&all, Definition::AtLeastOnePerArm), 72);
+        // Three pieces only the left arm reaches: cap 2 is infeasible, so
+        // strict has none, auto drops the cap, tightest takes 3.
+        let one_sided = two_arms(4, &[0, 1, 2]);
+        assert_eq!(n(&one_sided, Definition::Rule(BalanceRule::Strict)), 0);
+        for (d, rule) in [
+            (Definition::Rule(BalanceRule::Auto), BalanceRule::Auto),
+            (Definition::Rule(BalanceRule::Tightest), BalanceRule::Tightest),
+            (Definition::Rule(BalanceRule::Off), BalanceRule::Off),
+        ] {
+            let space = Space::new(&one_sided, true, rule).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(Ok(n(&one_sided, d)), count(&space, DEFAULT_LIMIT), "{d:?}");
+        }
+        // No idle arm: the right arm takes piece 3, the left the rest: 3!.
+        assert_eq!(n(&one_sided, Definition::AtLeastOnePerArm), 6);
+        let mut idle_free = 0;
+        let off = Space::new(&one_sided, true, BalanceRule::Off).unwrap_or_else(|e| panic!("{e}"));
+        let _ = for_each_sequence(&off, DEFAULT_LIMIT, |o| {
+            idle_free += usize::from(o.iter().all(|a| !a.is_empty()));
+        });
+        assert_eq!(idle_free, 6);
     }
 
     #[test]

@@ -17,8 +17,11 @@
 pub mod configuration;
 pub mod figures;
 pub mod mujoco;
+pub mod mujoco_bench;
+pub mod safe_point_study;
 pub mod stats;
 pub mod tables;
+pub mod tables_execution;
 
 use crate::experiment::configuration::{csv_rows, run_config, ConfigResult, CSV_HEADER, VARIANTS};
 use crate::experiment::figures::{box_plot_svg, write_png};
@@ -131,19 +134,15 @@ pub fn execute(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
     let mut csv = String::from(CSV_HEADER);
     csv.push('\n');
     for r in &results {
-        for row in csv_rows(r) {
+        for row in csv_rows(r, o.balance) {
             csv.push_str(&row);
             csv.push('\n');
         }
     }
     write(&o.out.join("results.csv"), &csv, &mut files)?;
-    // The balance is named only when it is not the paper's (auto).
-    let balance = match o.balance {
-        BalanceRule::Auto => String::new(),
-        b => format!(", balance {}", crate::pipeline::report::serde_name(&b)),
-    };
+    let balance = crate::pipeline::report::serde_name(&o.balance);
     let header = format!(
-        "{} configurations of {} pieces, seeds {}..{}, cell `{}`, safe point {}{balance}; {:.1} s wall on {} threads.",
+        "{} configurations of {} pieces, seeds {}..{}, cell `{}`, safe point {}, balance {balance}; {:.1} s wall on {} threads.",
         o.configs,
         o.pieces,
         o.seed,
@@ -155,7 +154,7 @@ pub fn execute(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
     );
     write(
         &o.out.join("tables.md"),
-        &tables(&results, strategies, o.mujoco, &header),
+        &tables(&results, strategies, o.mujoco, o.balance, &header),
         &mut files,
     )?;
     for &s in strategies {
@@ -215,9 +214,10 @@ pub struct Args {
     /// The hybrid strategy's safe-point search: linear, binary or exponential
     #[arg(long, default_value = "binary")]
     safe_point: SafePointSearch,
-    /// The task planner's balance constraint: auto (⌈p/K⌉ per arm, dropped
-    /// when reachability forbids it), tightest, off (no cap) or strict
-    #[arg(long, default_value = "auto", value_parser = crate::plan_cmd::parse_balance)]
+    /// The task planner's balance constraint: off (no cap: the space closest
+    /// to the paper's 24–96 sequences per configuration), auto (⌈p/K⌉ per
+    /// arm, dropped when reachability forbids it), tightest or strict
+    #[arg(long, default_value = "off", value_parser = crate::plan_cmd::parse_balance)]
     balance: BalanceRule,
     /// Strategies to execute, comma-separated; `none` for sequences and collision checks only
     #[arg(long, value_delimiter = ',', default_value = "sequential,hybrid,parallel,coordinated", value_parser = parse_strategy)]

@@ -167,6 +167,8 @@ fn a_plan_the_bridge_refuses_is_a_row_naming_the_refusal() {
         config: 0,
         seed: SEED,
         estimate_ms: 1.0,
+        feasible: 24.0,
+        feasible_by_definition: Vec::new(),
         random_mean_s: 1.0,
         runs: vec![VariantRun {
             variant: 1,
@@ -184,9 +186,13 @@ fn a_plan_the_bridge_refuses_is_a_row_naming_the_refusal() {
             error: None,
         }],
         mujoco_wall_s: vec![m.wall_s],
+        safe_points: Vec::new(),
         error: None,
     };
-    let csv = format!("{CSV_HEADER}\n{}", csv_rows(&result).join("\n"));
+    let csv = format!(
+        "{CSV_HEADER}\n{}",
+        csv_rows(&result, tma_task_planner::BalanceRule::Off).join("\n")
+    );
     let rows = table(&csv);
     assert_eq!(rows.len(), 1, "{csv}");
     assert_eq!(rows[0].get("execution_error"), Some(&why), "{csv}");
