@@ -142,7 +142,7 @@ pub fn execute(o: &ExperimentOptions) -> anyhow::Result<ExperimentSummary> {
     write(&o.out.join("results.csv"), &csv, &mut files)?;
     let balance = crate::pipeline::report::serde_name(&o.balance);
     let header = format!(
-        "{} configurations of {} pieces, seeds {}..{}, cell `{}`, safe point {}, balance {balance}; {:.1} s wall on {} threads.",
+        "{} configurations of {} pieces, seeds {}..{}, cell `{}`, safe point {}, balance {balance}; {:.1} s wall on {} thread(s).",
         o.configs,
         o.pieces,
         o.seed,
