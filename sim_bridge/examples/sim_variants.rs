@@ -6,7 +6,9 @@
 //! Variants: `cell` (the MJCF the bridge generates at start from the cell
 //! file in `$TMA_MODELS`, default `models/`, and its default task), each of its speed
 //! settings undone: `newton` (`CellSim` always with Newton), `awake` (without
-//! sleeping pieces, as `mj_step` always is), `implicit`
+//! sleeping pieces, as `mj_step` always is), `no culling` (MuJoCo's full
+//! collision pass every step), `reference` (the model of before issue #15:
+//! 2 ms, servo damping explicit; no run-time speed-up), `implicit`
 //! (`integrator="implicit"`), `dense` (dense Jacobians), `base contact`
 //! (without the link0–link1 excludes); and every `NAME=FILE` given (e.g. an
 //! MJCF written by an older `tma model mjcf`), with neither run-time speed-up of `CellSim`.
@@ -20,9 +22,12 @@
 use std::time::Instant;
 
 use tma_bench::Bench;
+use tma_cell::mjcf::MjcfOptions;
 use tma_cell::simple_round::PlanarPose;
 use tma_cell::Cell;
-use tma_sim_bridge::bench::{cell_mjcf, mj_step_bench, models_dir, realtime_bench, step_bench};
+use tma_sim_bridge::bench::{
+    cell_mjcf, default_task, mj_step_bench, models_dir, realtime_bench, step_bench,
+};
 use tma_sim_bridge::mujoco::Model;
 use tma_sim_bridge::physics::{ArmSpec, ArmTrajectory, CellSim, SimOptions};
 
@@ -36,12 +41,14 @@ fn plain() -> SimOptions {
     SimOptions {
         resting_pieces_sleep: false,
         pgs_without_contacts: false,
+        cull_collisions: false,
         ..fast()
     }
 }
 
-/// `(name, MJCF text, CellSim options)`.
-fn variants(cell: &str) -> Vec<(String, String, SimOptions)> {
+/// `(name, MJCF text, CellSim options)`; `reference` is the MJCF of
+/// `tma_cell::mjcf::MjcfOptions::reference`.
+fn variants(cell: &str, reference: &str) -> Vec<(String, String, SimOptions)> {
     let undo = |from: &str, to: &str| cell.replace(from, to);
     let mut v = vec![
         ("cell".to_string(), cell.to_string(), fast()),
@@ -61,6 +68,15 @@ fn variants(cell: &str) -> Vec<(String, String, SimOptions)> {
                 ..fast()
             },
         ),
+        (
+            "no culling".to_string(),
+            cell.to_string(),
+            SimOptions {
+                cull_collisions: false,
+                ..fast()
+            },
+        ),
+        ("reference".to_string(), reference.to_string(), plain()),
         (
             "implicit".into(),
             undo("integrator=\"Euler\"", "integrator=\"implicit\""),
@@ -190,7 +206,12 @@ impl Series {
 
 fn main() {
     let models = models_dir();
-    let text = match cell_mjcf(&models) {
+    let texts = cell_mjcf(&models).and_then(|t| {
+        let (cell, task) = default_task(&models)?;
+        let reference = MjcfOptions::reference();
+        Ok((t, tma_cell::mjcf::generate_with(&cell, &task, &reference)))
+    });
+    let (text, reference) = match texts {
         Ok(t) => t,
         Err(e) => {
             eprintln!("{}: {e}", models.display());
@@ -206,7 +227,7 @@ fn main() {
     };
     let mut rows = Vec::new();
     let mut errors = Vec::new();
-    for (name, xml, options) in variants(&text) {
+    for (name, xml, options) in variants(&text, &reference) {
         errors.push(tracking(&planned, &xml, options).unwrap_or_else(|e| {
             eprintln!("variant {name}: tracking: {e}");
             f64::NAN

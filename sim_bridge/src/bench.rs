@@ -16,8 +16,8 @@
 //!   that second (`ARM_STATUS` ×2 at 200 Hz, `GRIPPER_STATUS` ×2 and
 //!   `CELL_STATE` at 50 Hz). Its median in µs is wall µs per simulated second,
 //!   so the realtime factor (simulated s per wall s) is `1e6 / median_us`
-//!   ([`realtime_factor_of_median`]); with dt = 2 ms, a 40 µs `sim_step`
-//!   median is 50× ([`realtime_factor`]).
+//!   ([`realtime_factor_of_median`]); with the cell's dt = 5 ms, a 50 µs
+//!   `sim_step` median is 100× ([`realtime_factor`]).
 //!
 //! The cell is built as the sim bridge builds it at start
 //! ([`crate::bridge::setup::build`]): from the cell file in `$TMA_MODELS`, or

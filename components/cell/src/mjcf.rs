@@ -12,13 +12,18 @@
 //! a task with other pieces; nothing reads a committed MJCF (`tma model
 //! mjcf` writes one for people and MuJoCo's viewer).
 //!
-//! Integration is MuJoCo's semi-implicit Euler (joint damping implicit, the
-//! servos' damping explicit: stable at the 2 ms step up to about 1.7 × the
-//! gains, see [`ARM_KP`]) with sparse constraint Jacobians: 2.2's `implicit` integrator
-//! rebuilds and factors a dense nv × nv matrix with the RNE velocity
-//! derivatives every step, about half of a step's cost, and the contacts of the
-//! pieces on the table touch only their own six dofs, which the dense
-//! Jacobians of `jacobian="auto"` (dense below nv = 60) multiply out in full.
+//! Integration is MuJoCo's semi-implicit Euler with sparse constraint
+//! Jacobians at [`TIMESTEP_S`] = 5 ms, the `ARM_STATUS` period. Euler treats
+//! joint damping implicitly, so each position servo keeps only its stiffness
+//! in the actuator (`biasprm="0 -kp 0"`) and its damping is the joint's
+//! (0.5 plus the servo's kd): the same PD in continuous time, with the
+//! damping no longer limiting the step (see [`ARM_KP`]); 2.5 × fewer steps
+//! than at 2 ms. The bridge's servo takes such a joint's damping as the
+//! servo's, for its velocity feed-forward. [`MjcfOptions::reference`] writes
+//! the model of before (2 ms, damping in the actuators). 2.2's `implicit`
+//! integrator would factor a dense nv × nv matrix every step (about half a
+//! step), and the dense Jacobians of `jacobian="auto"` (below nv = 60) would
+//! multiply out the pieces' table contacts, which touch only their own dofs.
 //!
 //! # Names ↔ this crate's frames
 //! | MJCF | meaning |
@@ -46,17 +51,56 @@ use std::path::Path;
 /// Servo stiffness per arm joint, N·m/rad: stiff enough to track a 0.1-scaled
 /// trajectory within a few milliradians with the bridge's gravity compensation.
 ///
-/// With `integrator="Euler"` the servo damping ([`ARM_KD`], in the actuator's
-/// bias) is explicit. At dt = 2 ms the linearised servo loop of both arms
-/// (MuJoCo's full inertia, [`ARMATURE`] included, at 2000 random
-/// configurations) is stable up to about 1.7 × these gains (the per-joint
-/// criterion dt·kd/2 + dt²·kp/4 < M_jj is tightest at joint 1 of a folded arm);
-/// raise them only together with a smaller timestep.
+/// Under Euler the stiffness is explicit and the damping ([`ARM_KD`], in the
+/// joint) implicit: the linearised servo loop of both arms and grippers at
+/// [`TIMESTEP_S`] (full inertia with [`ARMATURE`], random configurations;
+/// `sim_bridge/tests/servo_stability.rs`) is stable up to about 30 × these
+/// stiffnesses (unstable at 40 ×), dt²·kp/4 < M_jj + dt·d_jj per joint. With
+/// the damping explicit (before), dt·kd/2 + dt²·kp/4 < M_jj allowed 2 ms at
+/// 1.7 × the gains, and 5 ms not at all (spectral radius 2.1, tested too).
 pub const ARM_KP: [f64; DOF] = [2000.0, 2000.0, 1000.0, 1000.0, 500.0, 200.0, 100.0];
-/// Servo damping per arm joint, N·m·s/rad (in `biasprm`, as `<general>` has no `kv`).
+/// Servo damping per arm joint, N·m·s/rad (added to the joint's own damping, see
+/// [`ARM_KP`]; in `biasprm` with [`MjcfOptions::reference`]).
 pub const ARM_KD: [f64; DOF] = [100.0, 100.0, 50.0, 50.0, 25.0, 10.0, 5.0];
-/// Finger servo stiffness, N/m, and damping, N·s/m.
+/// Finger servo stiffness, N/m, and damping, N·s/m (the damping as the arm's).
 pub const FINGER_KP_KD: (f64, f64) = (500.0, 20.0);
+/// The joints' own damping, N·m·s/rad or N·s/m.
+pub const JOINT_DAMPING: f64 = 0.5;
+/// The physics step, s: the period of `ARM_STATUS` (200 Hz), so every step is
+/// a status step and `CELL_STATE` (50 Hz) comes every fourth.
+pub const TIMESTEP_S: f64 = 0.005;
+
+/// How the model integrates (see the module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MjcfOptions {
+    /// `<option timestep>`, s.
+    pub timestep_s: f64,
+    /// Each position servo's damping in its joint's `damping` (implicit under
+    /// Euler) rather than in the actuator's `biasprm` (explicit).
+    pub servo_damping_in_joints: bool,
+}
+
+impl Default for MjcfOptions {
+    /// [`TIMESTEP_S`], servo damping in the joints: the model the sim bridge runs.
+    fn default() -> Self {
+        MjcfOptions {
+            timestep_s: TIMESTEP_S,
+            servo_damping_in_joints: true,
+        }
+    }
+}
+
+impl MjcfOptions {
+    /// The model before issue #15's speed-up: 2 ms, the servo damping
+    /// explicit in the actuators (for side-by-side comparisons).
+    pub fn reference() -> Self {
+        MjcfOptions {
+            timestep_s: 0.002,
+            servo_damping_in_joints: false,
+        }
+    }
+}
+
 /// Reflected rotor inertia per arm joint, kg·m² (stabilises the light distal links).
 pub const ARMATURE: f64 = 0.1;
 /// Mass of one piece, kg.
@@ -93,6 +137,11 @@ fn pose_attrs(f: &Frame) -> String {
 /// module doc). Piece ids go into names XML-escaped, so any id is safe; the
 /// caller checks the scenario (`Scenario::check`) when it must be sound.
 pub fn generate(cell: &Cell, scenario: &Scenario) -> String {
+    generate_with(cell, scenario, &MjcfOptions::default())
+}
+
+/// [`generate`] integrating as `options` say.
+pub fn generate_with(cell: &Cell, scenario: &Scenario, options: &MjcfOptions) -> String {
     let mut x = String::new();
     let c = &cell.config;
     let _ = writeln!(
@@ -108,8 +157,12 @@ pub fn generate(cell: &Cell, scenario: &Scenario) -> String {
     );
     x.push_str("<mujoco model=\"tma_cell\">\n");
     x.push_str("  <compiler angle=\"radian\" autolimits=\"true\"/>\n");
-    x.push_str("  <option timestep=\"0.002\" integrator=\"Euler\" jacobian=\"sparse\" gravity=\"0 0 -9.81\"/>\n");
-    let _ = writeln!(x, "  <default>\n    <joint armature=\"{}\" damping=\"0.5\"/>\n    <geom condim=\"3\" friction=\"1 0.005 0.0001\"/>\n  </default>", num(ARMATURE));
+    let _ = writeln!(
+        x,
+        "  <option timestep=\"{}\" integrator=\"Euler\" jacobian=\"sparse\" gravity=\"0 0 -9.81\"/>",
+        num(options.timestep_s)
+    );
+    let _ = writeln!(x, "  <default>\n    <joint armature=\"{}\" damping=\"{}\"/>\n    <geom condim=\"3\" friction=\"1 0.005 0.0001\"/>\n  </default>", num(ARMATURE), num(JOINT_DAMPING));
     x.push_str("  <worldbody>\n");
     x.push_str("    <light name=\"top\" pos=\"0 0 3\" dir=\"0 0 -1\" directional=\"true\"/>\n");
     for (i, b) in std::iter::once(&c.table).chain(&c.fixtures).enumerate() {
@@ -141,7 +194,7 @@ pub fn generate(cell: &Cell, scenario: &Scenario) -> String {
         );
     }
     for arm in &cell.arms {
-        write_arm(&mut x, arm);
+        write_arm(&mut x, arm, options.servo_damping_in_joints);
     }
     for p in &scenario.pieces {
         let id = escape(&p.id);
@@ -168,6 +221,14 @@ pub fn generate(cell: &Cell, scenario: &Scenario) -> String {
         }
     }
     x.push_str("  </contact>\n  <actuator>\n");
+    // A servo's damping: in its joint (written with the joint) or here.
+    let actuator_kd = |kd: f64| {
+        if options.servo_damping_in_joints {
+            0.0
+        } else {
+            kd
+        }
+    };
     for arm in &cell.arms {
         for (k, j) in arm.model.joints.iter().enumerate() {
             let _ = writeln!(
@@ -181,7 +242,7 @@ pub fn generate(cell: &Cell, scenario: &Scenario) -> String {
                 fmax = num(j.effort),
                 kp = num(ARM_KP[k]),
                 mkp = num(-ARM_KP[k]),
-                mkd = num(-ARM_KD[k]),
+                mkd = num(-actuator_kd(ARM_KD[k])),
             );
         }
         for f in &arm.model.fingers {
@@ -198,7 +259,7 @@ pub fn generate(cell: &Cell, scenario: &Scenario) -> String {
                 fmax = num(f.effort),
                 kp = num(kp),
                 mkp = num(-kp),
-                mkd = num(-kd),
+                mkd = num(-actuator_kd(kd)),
             );
         }
     }
@@ -282,7 +343,17 @@ fn piece_rgb(id: &str) -> &'static str {
     }
 }
 
-fn write_arm(x: &mut String, arm: &Arm) {
+/// A joint's `damping` attribute: its own plus the servo's `kd` when the
+/// servo's damping is in the joints, nothing (the default) otherwise.
+fn joint_damping(kd: f64, in_joints: bool) -> String {
+    if in_joints {
+        format!(" damping=\"{}\"", num(JOINT_DAMPING + kd))
+    } else {
+        String::new()
+    }
+}
+
+fn write_arm(x: &mut String, arm: &Arm, damping_in_joints: bool) {
     let m = &arm.model;
     let n = &arm.name;
     let capsules = |x: &mut String, frame: FrameId, indent: &str| {
@@ -319,10 +390,11 @@ fn write_arm(x: &mut String, arm: &Arm) {
         indent.push_str("  ");
         let _ = writeln!(
             x,
-            "{indent}<joint name=\"{n}_{}\" type=\"hinge\" axis=\"0 0 1\" range=\"{} {}\"/>",
+            "{indent}<joint name=\"{n}_{}\" type=\"hinge\" axis=\"0 0 1\" range=\"{} {}\"{}/>",
             j.name,
             num(j.lower),
-            num(j.upper)
+            num(j.upper),
+            joint_damping(ARM_KD[k], damping_in_joints)
         );
         inertial(x, link, &indent);
         capsules(x, FrameId(k + 1), &indent);
@@ -347,7 +419,7 @@ fn write_arm(x: &mut String, arm: &Arm) {
             f.link,
             pose_attrs(&f.origin)
         );
-        let _ = writeln!(x, "{indent}  <joint name=\"{n}_{}\" type=\"slide\" axis=\"{}\" range=\"{} {}\" armature=\"0.01\"/>", f.name, vec3(&f.axis), num(f.lower), num(f.upper));
+        let _ = writeln!(x, "{indent}  <joint name=\"{n}_{}\" type=\"slide\" axis=\"{}\" range=\"{} {}\" armature=\"0.01\"{}/>", f.name, vec3(&f.axis), num(f.lower), num(f.upper), joint_damping(FINGER_KP_KD.1, damping_in_joints));
         inertial(x, &f.link, &format!("{indent}  "));
         let inv = f.origin.inverse();
         for c in m.capsules.iter().filter(|c| c.link == f.link) {
@@ -486,6 +558,26 @@ mod tests {
             "{}",
             at(&generate(&edited, &s))
         );
+    }
+
+    #[test]
+    fn the_servo_damping_is_in_the_joints_at_5_ms_and_in_the_actuators_in_the_reference() {
+        let s = task(&["red", "green"]);
+        let text = generate(cell(), &s);
+        assert!(text.contains("<option timestep=\"0.005\" integrator=\"Euler\""));
+        let generals: Vec<&str> = text.lines().filter(|l| l.contains("<general ")).collect();
+        // 7 joints and 3 fingers per arm, none damping in its actuator.
+        assert_eq!(generals.len(), 20);
+        assert!(generals.iter().all(|l| l.ends_with(" 0\"/>")));
+        // Both arms: joints 1 and 2 (kd 100), 3 and 4 (50); the 3 fingers (20).
+        for (d, n) in [("100.5", 4), ("50.5", 4), ("20.5", 6)] {
+            assert_eq!(text.matches(&format!(" damping=\"{d}\"")).count(), n, "{d}");
+        }
+        let before = generate_with(cell(), &s, &MjcfOptions::reference());
+        assert!(before.contains("<option timestep=\"0.002\" integrator=\"Euler\""));
+        assert_eq!(before.matches(" damping=").count(), 1, "the default's only");
+        assert_eq!(before.matches("biasprm=\"0 -2000 -100\"").count(), 4);
+        assert_eq!(before.matches("biasprm=\"0 -500 -20\"").count(), 6);
     }
 
     #[test]

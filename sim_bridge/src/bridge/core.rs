@@ -19,8 +19,9 @@
 //! `GRIPPER_STATUS_<ARM>` every 20 ms and at once after a command,
 //! `CELL_STATE` every 20 ms (50 Hz), `IIWA_STATUS` every 5 ms with
 //! `--iiwa-driver`; each at the first physics step at or after its mark,
-//! stamped with that step's true time (with the cell's 2 ms step the 5 ms
-//! messages come alternately 4 and 6 ms apart, 5 ms on average).
+//! stamped with that step's true time (the cell's step is 5 ms, so every step
+//! carries `ARM_STATUS` and every fourth `CELL_STATE`; at a 2 ms step the 5 ms
+//! messages would come alternately 4 and 6 ms apart, 5 ms on average).
 //!
 //! Startup and bad input: the arms start at their home position and hold it;
 //! a refused trajectory ends a running one with a braking stop

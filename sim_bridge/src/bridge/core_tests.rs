@@ -78,7 +78,7 @@ fn step(b: &mut SimBridge, utime: i64) -> Option<ArmStatus> {
     out
 }
 
-/// Steps until the next `ARM_STATUS_LEFT` (at most 3 steps of 2 ms).
+/// Steps until the next `ARM_STATUS_LEFT` (at most 3 steps, one of 5 ms).
 fn status(b: &mut SimBridge, utime: i64) -> ArmStatus {
     (0..4)
         .find_map(|_| step(b, utime))
@@ -213,7 +213,7 @@ fn admission_refusals_are_tma_wires_and_leave_the_arm_where_it_is() {
 }
 
 /// A refusal mid-motion brakes: setpoint steps never exceed the speed before
-/// (no jump), every joint is at rest within max v/a + one 2 ms step.
+/// (no jump), every joint is at rest within max v/a + one step.
 #[test]
 fn a_refusal_while_moving_brakes_to_rest_within_the_acceleration_limits() {
     let mut b = bridge();
@@ -366,8 +366,9 @@ fn the_e_stop_brakes_from_the_next_step_refuses_outranks_the_planner_and_release
     let (v0, v1) = (speed(&before[0], &before[1]), speed(&after[0], &after[1]));
     assert!((v0 - 0.6).abs() < 1e-9, "cruising at {v0}");
     // Over the first step at 8 rad/s²: v0 − a·dt/2 on average.
+    let dt = b.sim().timestep();
     assert!(
-        (v1 - (v0 - 0.5 * 8.0 * 0.002)).abs() < 1e-9,
+        (v1 - (v0 - 0.5 * 8.0 * dt)).abs() < 1e-9,
         "braking from the next step: {v0} → {v1}"
     );
     let s = status(&mut b, T0);

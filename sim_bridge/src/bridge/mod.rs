@@ -24,7 +24,7 @@ pub use self::core::{
 };
 pub use clock::{Pace, Pacer, Speed};
 pub use safety::HoldCause;
-pub use setup::{admission, build, build_in, PieceSource, SetupError};
+pub use setup::{admission, build, build_in, build_with, PhysicsOptions, PieceSource, SetupError};
 
 #[cfg(test)]
 mod translate_tests;

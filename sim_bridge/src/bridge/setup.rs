@@ -13,6 +13,7 @@ use tma_wire::{Admission, AdmissionConfig, JointLimits};
 use super::translate::BusPiece;
 use crate::mujoco::Model;
 use crate::physics::{ArmSpec, CellSim, PhysicsError, SimOptions};
+use tma_cell::mjcf::MjcfOptions;
 
 /// The seed of the default scenario (`--seed` not given, no `--scenario`).
 pub const DEFAULT_SEED: u64 = 0;
@@ -90,9 +91,43 @@ fn model_name(cell: &Cell, scenario: &Scenario) -> String {
     )
 }
 
+/// How the physics of a cell is built: the MJCF's integration and the
+/// simulated cell's run-time options. The default is what the sim bridge
+/// runs; [`PhysicsOptions::reference`] the physics of before issue #15's
+/// speed-up, for side-by-side comparisons.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PhysicsOptions {
+    /// The generated MJCF's timestep and where the servo damping is.
+    pub mjcf: MjcfOptions,
+    /// The simulated cell's options.
+    pub sim: SimOptions,
+}
+
+impl PhysicsOptions {
+    /// 2 ms, servo damping explicit in the actuators, no collision culling.
+    pub fn reference() -> Self {
+        PhysicsOptions {
+            mjcf: MjcfOptions::reference(),
+            sim: SimOptions {
+                cull_collisions: false,
+                ..SimOptions::default()
+            },
+        }
+    }
+}
+
 /// The cell's MuJoCo model for `scenario` ([`tma_cell::mjcf::generate`], compiled in memory).
 pub fn model(cell: &Cell, scenario: &Scenario) -> Result<Model, SetupError> {
-    Model::from_xml_str(&tma_cell::mjcf::generate(cell, scenario)).map_err(|e| {
+    model_with(cell, scenario, &MjcfOptions::default())
+}
+
+/// [`model`] integrating as `options` say ([`tma_cell::mjcf::generate_with`]).
+pub fn model_with(
+    cell: &Cell,
+    scenario: &Scenario,
+    options: &MjcfOptions,
+) -> Result<Model, SetupError> {
+    Model::from_xml_str(&tma_cell::mjcf::generate_with(cell, scenario, options)).map_err(|e| {
         SetupError::Physics {
             path: model_name(cell, scenario),
             source: e.into(),
@@ -107,8 +142,17 @@ pub fn build(
     models: &Path,
     scenario: &Scenario,
 ) -> Result<(Cell, CellSim, Vec<BusPiece>), SetupError> {
+    build_with(models, scenario, &PhysicsOptions::default())
+}
+
+/// [`build`] with the physics of `options`.
+pub fn build_with(
+    models: &Path,
+    scenario: &Scenario,
+    options: &PhysicsOptions,
+) -> Result<(Cell, CellSim, Vec<BusPiece>), SetupError> {
     let cell = Cell::load(models)?;
-    let (sim, pieces) = build_in(&cell, scenario, None)?;
+    let (sim, pieces) = build_in_with(&cell, scenario, None, options)?;
     Ok((cell, sim, pieces))
 }
 
@@ -121,6 +165,16 @@ pub fn build_in(
     scenario: &Scenario,
     arms_at: Option<&[Vec<f64>]>,
 ) -> Result<(CellSim, Vec<BusPiece>), SetupError> {
+    build_in_with(cell, scenario, arms_at, &PhysicsOptions::default())
+}
+
+/// [`build_in`] with the physics of `options`.
+pub fn build_in_with(
+    cell: &Cell,
+    scenario: &Scenario,
+    arms_at: Option<&[Vec<f64>]>,
+    options: &PhysicsOptions,
+) -> Result<(CellSim, Vec<BusPiece>), SetupError> {
     let physics = |source| SetupError::Physics {
         path: model_name(cell, scenario),
         source,
@@ -130,8 +184,8 @@ pub fn build_in(
         .iter()
         .map(|a| ArmSpec::standard(&a.name))
         .collect();
-    let mut sim =
-        CellSim::new(model(cell, scenario)?, &specs, SimOptions::default()).map_err(physics)?;
+    let model = model_with(cell, scenario, &options.mjcf)?;
+    let mut sim = CellSim::new(model, &specs, options.sim).map_err(physics)?;
     for (k, arm) in cell.arms.iter().enumerate() {
         let q = arms_at
             .and_then(|a| a.get(k))

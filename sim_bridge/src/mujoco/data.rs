@@ -25,6 +25,7 @@ pub struct Data {
     nu: usize,
     nbody: usize,
     nsite: usize,
+    ngeom: usize,
     nm: usize,
     poisoned: bool,
 }
@@ -61,6 +62,7 @@ impl Data {
             nu: count(m.nu),
             nbody: count(m.nbody),
             nsite: count(m.nsite),
+            ngeom: count(m.ngeom),
             nm: count(m.nM),
             poisoned: false,
         })
@@ -144,6 +146,11 @@ impl Data {
         // SAFETY: `nv` values, read-only borrow.
         unsafe { slice(self.raw().qfrc_actuator, self.nv) }
     }
+    /// Passive forces in joint space (`nv`): joint damping and springs, as of the last forward pass.
+    pub fn qfrc_passive(&self) -> &[f64] {
+        // SAFETY: `nv` values, read-only borrow.
+        unsafe { slice(self.raw().qfrc_passive, self.nv) }
+    }
     /// Bias forces C(q, q̇): gravity, Coriolis and centrifugal (`nv`), as of the last forward pass.
     pub fn qfrc_bias(&self) -> &[f64] {
         // SAFETY: `nv` values, read-only borrow.
@@ -194,6 +201,24 @@ impl Data {
         self.body_row::<9>(self.raw().xmat, body)
     }
 
+    /// Rows of the last step's constraint problem (`nefc`).
+    pub fn nefc(&self) -> usize {
+        count(self.raw().nefc)
+    }
+    /// Iterations of the last constraint solve (`solver_iter`).
+    pub fn solver_iter(&self) -> usize {
+        count(self.raw().solver_iter)
+    }
+    /// World positions of every geom's centre, 3 per geom, m, as of the last kinematics pass.
+    pub fn geom_xpos(&self) -> &[f64] {
+        // SAFETY: `ngeom * 3` values, read-only borrow.
+        unsafe { slice(self.raw().geom_xpos, self.ngeom * 3) }
+    }
+    /// World orientations of every geom, row-major 3 × 3 per geom, as of the last kinematics pass.
+    pub fn geom_xmat(&self) -> &[f64] {
+        // SAFETY: `ngeom * 9` values, read-only borrow.
+        unsafe { slice(self.raw().geom_xmat, self.ngeom * 9) }
+    }
     /// Number of contacts found by the last collision pass.
     pub fn ncon(&self) -> usize {
         count(self.raw().ncon)

@@ -227,6 +227,35 @@ impl Model {
         Ok(())
     }
 
+    /// Number of predefined geom pairs (`<pair>`).
+    pub fn npair(&self) -> usize {
+        count(self.raw().npair)
+    }
+    /// Number of mocap bodies.
+    pub fn nmocap(&self) -> usize {
+        count(self.raw().nmocap)
+    }
+    /// Collision mode (`mjtCollision`: 0 all, 1 predefined pairs only, 2 dynamic only).
+    pub fn collision_mode(&self) -> i32 {
+        self.raw().opt.collision
+    }
+    /// `opt.disableflags` (`mjtDisableBit`s).
+    pub fn disableflags(&self) -> i32 {
+        self.raw().opt.disableflags
+    }
+    /// Sets `opt.disableflags` from the next computation on (sizes do not change).
+    pub fn set_disableflags(&mut self, flags: i32) {
+        self.raw_mut().opt.disableflags = flags;
+    }
+    /// `opt.enableflags` (`mjtEnableBit`s).
+    pub fn enableflags(&self) -> i32 {
+        self.raw().opt.enableflags
+    }
+    /// The contact margin that overrides every geom's with `mjENBL_OVERRIDE`, m.
+    pub fn o_margin(&self) -> f64 {
+        self.raw().opt.o_margin
+    }
+
     /// The id of the named object, `None` when there is no such name.
     pub fn name_to_id(&self, kind: ObjType, name: &str) -> Option<usize> {
         let c = CString::new(name).ok()?;
@@ -307,6 +336,26 @@ impl Model {
     model_array!(/// Contact affinity bits of each geom (`geom_conaffinity`): two geoms
         /// are tested for contact when either's type meets the other's affinity.
         geom_conaffinity: i32, ngeom, 1);
+    model_array!(/// Geometric type of each geom (`mjtGeom`: 0 plane, 2 sphere, 3 capsule, 6 box, …).
+        geom_type: i32, ngeom, 1);
+    model_array!(/// Size parameters of each geom, 3 per geom (box: half sizes; capsule: radius, half length).
+        geom_size: f64, ngeom, 3);
+    model_array!(/// Radius of each geom's bounding sphere about its centre, m (0 for planes).
+        geom_rbound: f64, ngeom, 1);
+    model_array!(/// Contact margin of each geom, m.
+        geom_margin: f64, ngeom, 1);
+    model_array!(/// Position of each geom's centre in its body's frame, m.
+        geom_pos: f64, ngeom, 3);
+    model_array!(/// Position of each body's frame in its parent's, m.
+        body_pos: f64, nbody, 3);
+    model_array!(/// Id of the body each body is welded to (0: the world, static).
+        body_weldid: i32, nbody, 1);
+    model_array!(/// Anchor of each joint in its body's frame, m.
+        jnt_pos: f64, njnt, 3);
+    model_array!(/// Reference configuration (`qpos0`).
+        qpos0: f64, nq, 1);
+    model_array!(/// Excluded body pairs as MuJoCo's signatures `((b1 + 1) << 16) + b2 + 1`, b1 < b2.
+        exclude_signature: i32, nexclude, 1);
     model_array!(#[allow(non_snake_case)] /// Address of each dof's diagonal entry in `qM`.
         dof_Madr: i32, nv, 1);
     model_array!(/// Damping of each dof, N·m·s/rad or N·s/m (`dof_damping`).
@@ -399,6 +448,15 @@ impl Model {
             slice_mut(m.geom_conaffinity, n)[geom] = conaffinity;
         }
         Ok(())
+    }
+
+    /// Every geom's affinity bits for rewriting in place (which pairs the next
+    /// collision pass tests, as [`Model::set_geom_collision_bits`]; sizes do not change).
+    pub fn geom_conaffinity_mut(&mut self) -> &mut [i32] {
+        let n = self.ngeom();
+        let m = self.raw_mut();
+        // SAFETY: `geom_conaffinity` has `ngeom` elements; `&mut self` excludes other references.
+        unsafe { slice_mut(m.geom_conaffinity, n) }
     }
 
     /// The data of equality `eq` for rewriting (e.g. a weld's relative pose).

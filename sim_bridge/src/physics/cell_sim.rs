@@ -22,12 +22,19 @@
 //! rows (the fingers resting on their stops): it is solved with PGS, whose
 //! fixed cost is a fraction of Newton's for a handful of independent rows;
 //! every other step with the model's own solver (both solve the same convex
-//! problem to the model's tolerance).
+//! problem to the model's tolerance; for the steps with a grasp weld and the
+//! fingers' contacts Newton stays: it converges in one iteration there, where
+//! PGS runs into its 100 and CG takes 10 to 20, each slower overall).
+//!
+//! Each collision pass is culled ([`super::culling`]): the pairs that cannot
+//! touch in it are dropped before MuJoCo's exact tests, and the whole pass
+//! when nothing can touch; the same contacts, bit for bit the same simulation.
 
 use std::path::Path;
 
 use super::braking::Braking;
 use super::contacts::{collect, CellContact};
+use super::culling::Culling;
 use super::error::PhysicsError;
 use super::layout::{ArmSpec, CellLayout};
 use super::resting::RestingPieces;
@@ -64,6 +71,10 @@ pub struct SimOptions {
     /// Whether steps after a step without contacts or active equalities use
     /// PGS (see the module doc); off: always the model's solver.
     pub pgs_without_contacts: bool,
+    /// Whether each collision pass skips the pairs that cannot touch and the
+    /// whole pass when nothing can ([`super::culling`], bit for bit the same
+    /// simulation); off: MuJoCo's full pass in every step.
+    pub cull_collisions: bool,
 }
 
 impl Default for SimOptions {
@@ -74,6 +85,7 @@ impl Default for SimOptions {
             grasp_radius_m: 0.05,
             resting_pieces_sleep: true,
             pgs_without_contacts: true,
+            cull_collisions: true,
         }
     }
 }
@@ -131,6 +143,7 @@ pub struct CellSim {
     options: SimOptions,
     arms: Vec<ArmRuntime>,
     resting: RestingPieces,
+    culling: Culling,
     /// The model's own constraint solver (`mjtSolver`).
     solver: i32,
 }
@@ -152,6 +165,8 @@ impl CellSim {
         options: SimOptions,
     ) -> Result<Self, PhysicsError> {
         let layout = CellLayout::discover(&model, specs)?;
+        // Before the sleeping pieces take their collision bit: culling takes one too.
+        let culling = Culling::new(&mut model, &layout, options.cull_collisions)?;
         let resting = RestingPieces::new(&mut model, &layout, options.resting_pieces_sleep)?;
         let model_solver = model.solver();
         let mut data = Data::new(&model)?;
@@ -175,6 +190,7 @@ impl CellSim {
             options,
             arms,
             resting,
+            culling,
             solver: model_solver,
         };
         for k in 0..sim.arms.len() {
@@ -475,7 +491,12 @@ impl CellSim {
                 self.model.set_solver(solver)?;
             }
         }
-        self.model.step1(&mut self.data)?;
+        let resting = &self.resting;
+        self.culling
+            .prepare(&mut self.model, &self.data, |p| resting.is_asleep(p))?;
+        let step1 = self.model.step1(&mut self.data);
+        self.culling.restore(&mut self.model)?;
+        step1?;
         self.resting
             .support(&mut self.model, &mut self.data, &self.layout)?;
         let (kp, kd) = self.options.gains.per_unit_inertia();
@@ -545,6 +566,11 @@ impl CellSim {
     pub fn contacts_into(&self, out: &mut Vec<CellContact>) {
         collect(&self.model, &self.data, &self.layout, out);
         out.extend(self.resting.contacts().copied());
+    }
+
+    /// The collision culling ([`super::culling`]): what it tests and how often it skipped a pass.
+    pub fn culling(&self) -> &Culling {
+        &self.culling
     }
 
     /// Whether a piece sleeps at rest ([`super::resting`]); false for an unknown piece.

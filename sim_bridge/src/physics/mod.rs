@@ -11,6 +11,7 @@
 pub mod braking;
 pub mod cell_sim;
 pub mod contacts;
+pub mod culling;
 pub mod error;
 pub mod layout;
 pub mod resting;

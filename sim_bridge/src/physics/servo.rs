@@ -3,10 +3,14 @@
 //!
 //! **Position servo** (what `tma-cell` generates): a `<general>` actuator with
 //! `biastype="affine"`, `gainprm="kp"`, `biasprm="0 -kp -kv"` is the PD itself
-//! (MuJoCo's implicit integrator treats its damping implicitly). The servo sets
-//! `ctrl = q*` (clamped to `ctrlrange`) and adds, through `qfrc_applied`,
-//! `c_j(q, q̇) + kv·q̇*_j + M_jj·q̈*_j`: gravity/Coriolis compensation and the
-//! velocity and acceleration feed-forward that a pure position servo lacks.
+//! (MuJoCo's implicit integrator treats its damping implicitly). A servo
+//! without damping of its own (`biasprm="0 -kp 0"`) has it in its joint's
+//! `damping`, which MuJoCo's Euler integrator treats implicitly (what
+//! `tma-cell` generates, `tma_cell::mjcf`): then `kv` is the joint's damping.
+//! The servo sets `ctrl = q*` (clamped to `ctrlrange`) and adds, through
+//! `qfrc_applied`, `c_j(q, q̇) + kv·q̇*_j + M_jj·q̈*_j`: gravity/Coriolis
+//! compensation and the velocity and acceleration feed-forward that a pure
+//! position servo lacks.
 //!
 //! **Torque motor** (`<general>` with no bias): the PD is computed here,
 //!
@@ -18,7 +22,8 @@
 //! every joint from the heavy shoulder to the light wrist; `q̈*` is the
 //! trajectory's acceleration as a feed-forward. The torque is sent to the
 //! joint's `<general>` motor as `ctrl = τ / gain`, clamped to its `ctrlrange`.
-//! Explicit in time: keep ω·dt well below 1 (the default, 12 Hz at 2 ms, is 0.15).
+//! Explicit in time: keep ω·dt well below 1 (the default, 12 Hz, is 0.15 at
+//! 2 ms and 0.38 at 5 ms).
 
 /// How an arm joint's actuator turns commands into torque.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,7 +37,7 @@ pub enum Drive {
     Position {
         /// Stiffness, N·m/rad.
         kp: f64,
-        /// Damping, N·m·s/rad.
+        /// Damping, N·m·s/rad: the actuator's, or when it has none its joint's.
         kv: f64,
     },
 }
@@ -49,10 +54,18 @@ impl Drive {
         match model.actuator_biastype()[a] {
             0 => Ok(Drive::Torque { gain: gain * gear }),
             1 if gear == 1.0 && bias[0] == 0.0 && bias[1] == -gain && bias[2] <= 0.0 => {
-                Ok(Drive::Position {
-                    kp: gain,
-                    kv: -bias[2],
-                })
+                let kv = if bias[2] < 0.0 {
+                    -bias[2]
+                } else {
+                    // The damping lives in the joint (implicit under Euler).
+                    let joint = model.actuator_trnid()[2 * a].max(0) as usize;
+                    let dof = model
+                        .jnt_dofadr()
+                        .get(joint)
+                        .map_or(0, |&d| d.max(0) as usize);
+                    model.dof_damping().get(dof).copied().unwrap_or(0.0)
+                };
+                Ok(Drive::Position { kp: gain, kv })
             }
             _ => Err("is neither a torque motor (no bias) nor a position servo \
                       (affine bias \"0 -kp -kv\" with gainprm kp, gear 1)"

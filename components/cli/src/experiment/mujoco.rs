@@ -15,6 +15,13 @@
 //! * The judgement: [`CellJudge`], as `tma run` judges `CELL_STATE`: arm–arm
 //!   contacts, unplanned contacts with pieces, placements.
 //!
+//! * The physics: the sim bridge's ([`PhysicsOptions::default`]: 5 ms steps,
+//!   the servo damping implicit in the joints, collision culling; see
+//!   `tma_cell::mjcf` and `tma_sim_bridge::physics::culling`), or any other
+//!   through [`Physics::execute_with`] — [`PhysicsOptions::reference`] is the
+//!   physics before issue #15, judged the same (`mujoco_tests.rs`) at about a
+//!   third of the speed (`experiment_mujoco_plan*` in `mujoco_bench.rs`).
+//!
 //! Stepping ends [`SETTLE_S`] after every arm finished and every gripper
 //! command was sent; at the plan's start + makespan + [`MARGIN_S`] of
 //! simulated time it ends as not finished. Every failure is the run's
@@ -32,7 +39,7 @@ use tma_global_motion_planner::execution::ExecOptions;
 use tma_global_motion_planner::ExecutionPlan;
 use tma_lcmtypes::tma::{ArmStatus, CellState, GripperStatus};
 use tma_lcmtypes::{channels, Message};
-use tma_sim_bridge::bridge::{self, setup, BridgeOptions, SimBridge};
+use tma_sim_bridge::bridge::{self, setup, BridgeOptions, PhysicsOptions, SimBridge};
 
 /// Simulated time after the end before the cell is judged (pieces come to rest), s.
 pub const SETTLE_S: f64 = 0.5;
@@ -56,7 +63,10 @@ pub struct MujocoRun {
     pub pieces_placed: usize,
     /// Pieces of the task.
     pub pieces_total: usize,
-    /// Wall time of the simulation, s.
+    /// Simulated time stepped, s (from the bridge's start; 0 when the cell
+    /// could not be built).
+    pub simulated_s: f64,
+    /// Wall time of the simulation, s (set-up of the cell included).
     pub wall_s: f64,
     /// Why it did not finish (refusal, tracking, physics, time cap, set-up).
     pub error: Option<String>,
@@ -74,13 +84,21 @@ pub struct Physics<'a> {
 impl Physics<'_> {
     /// Runs `plan` in a fresh cell of this configuration (see the module docs).
     pub fn execute(&self, plan: &ExecutionPlan) -> MujocoRun {
+        self.execute_with(plan, &PhysicsOptions::default())
+    }
+
+    /// [`Physics::execute`] with the physics of `options` (e.g.
+    /// [`PhysicsOptions::reference`], the physics before issue #15's speed-up).
+    pub fn execute_with(&self, plan: &ExecutionPlan, options: &PhysicsOptions) -> MujocoRun {
         let t = Instant::now();
-        let (judge, result) = match InProcess::build(self.models, self.scenario) {
+        let built = InProcess::build(self.models, self.scenario, options);
+        let (judge, result, simulated_s) = match built {
             Ok(mut cell) => {
                 let r = cell.execute(plan);
-                (Some(cell.judge), r)
+                let simulated_s = cell.bridge.time();
+                (Some(cell.judge), r, simulated_s)
             }
-            Err(e) => (None, Err(e)),
+            Err(e) => (None, Err(e), 0.0),
         };
         let placed = judge.as_ref().and_then(CellJudge::placed_now);
         MujocoRun {
@@ -89,6 +107,7 @@ impl Physics<'_> {
             unplanned_piece_contacts: judge.as_ref().map_or(0, |j| j.piece_contacts().len()),
             pieces_placed: placed.map_or(0, |v| v.iter().filter(|(_, ok)| *ok).count()),
             pieces_total: self.scenario.pieces.len(),
+            simulated_s,
             wall_s: t.elapsed().as_secs_f64(),
             error: result.err(),
         }
@@ -110,9 +129,9 @@ struct InProcess {
 }
 
 impl InProcess {
-    fn build(models: &Path, scenario: &Scenario) -> Result<Self, String> {
-        let (cell, sim, pieces) =
-            bridge::build(models, scenario).map_err(|e| format!("MuJoCo set-up: {e}"))?;
+    fn build(models: &Path, scenario: &Scenario, options: &PhysicsOptions) -> Result<Self, String> {
+        let (cell, sim, pieces) = bridge::build_with(models, scenario, options)
+            .map_err(|e| format!("MuJoCo set-up: {e}"))?;
         // The bridges' shared admission with its defaults, as on the bus.
         let admission = setup::admission(&cell, tma_wire::AdmissionConfig::default())
             .map_err(|e| format!("admission: {e}"))?;

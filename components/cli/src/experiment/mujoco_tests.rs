@@ -9,6 +9,7 @@ use tma_cell::scenario::Scenario;
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::Cell;
 use tma_global_motion_planner::{Planned, SafePointSearch, Strategy};
+use tma_sim_bridge::bridge::PhysicsOptions;
 use tma_task_planner::{Algorithm, Objective};
 
 /// The seed of the tests' configuration.
@@ -247,4 +248,42 @@ fn a_sequential_plan_has_no_unplanned_contact_with_a_piece() {
     assert_eq!(m.pieces_placed, m.pieces_total, "{m:?}");
     assert_eq!(m.arm_arm_contacts, 0, "{m:?}");
     assert_eq!(m.unplanned_piece_contacts, 0, "{m:?}");
+}
+
+/// Issue #15's faster physics (5 ms steps with the servo damping implicit,
+/// collision culling) judges a plan as the physics of before did
+/// ([`PhysicsOptions::reference`]: 2 ms, explicit damping, MuJoCo's full
+/// collision pass): the same contacts and placements, the arms done within
+/// two status periods of each other (the wall times are printed).
+#[test]
+fn the_fast_physics_judges_a_plan_as_the_physics_of_before() {
+    let (planned, scenario) = sequential_plan();
+    let physics = Physics {
+        models: &models(),
+        scenario: &scenario,
+    };
+    let before = physics.execute_with(&planned.plan, &PhysicsOptions::reference());
+    let now = physics.execute(&planned.plan);
+    println!(
+        "before: {:.3} s executed, {:.1}× real time; now: {:.3} s, {:.1}× real time",
+        before.executed_s,
+        before.simulated_s / before.wall_s,
+        now.executed_s,
+        now.simulated_s / now.wall_s
+    );
+    assert_eq!(before.error, None, "{before:?}");
+    assert_eq!(now.error, None, "{now:?}");
+    assert_eq!(now.arm_arm_contacts, before.arm_arm_contacts);
+    assert_eq!(
+        now.unplanned_piece_contacts,
+        before.unplanned_piece_contacts
+    );
+    assert_eq!(now.pieces_placed, before.pieces_placed);
+    assert_eq!(now.pieces_placed, now.pieces_total);
+    assert!(
+        (now.executed_s - before.executed_s).abs() <= 0.01,
+        "executed {} s, before {} s",
+        now.executed_s,
+        before.executed_s
+    );
 }

@@ -59,12 +59,14 @@ impl CellSim {
     }
 
     /// Joint torques of an arm into `out`, N·m: what its servo applies (actuator
-    /// force plus the gravity and feed-forward terms), as of the last step.
+    /// force plus the gravity and feed-forward terms, and the joint damping,
+    /// which holds the servo's damping in the generated model), as of the last step.
     pub fn arm_torques_into(&self, arm: usize, out: &mut [f64]) -> Result<(), PhysicsError> {
         self.arm_checked(arm)?;
         let (act, app) = (self.data.qfrc_actuator(), self.data.qfrc_applied());
+        let passive = self.data.qfrc_passive();
         for (o, &d) in out.iter_mut().zip(&self.layout.arms[arm].dofs) {
-            *o = act[d] + app[d];
+            *o = act[d] + app[d] + passive[d];
         }
         Ok(())
     }
