@@ -130,7 +130,22 @@ fn check(algorithm: &str, strategy: &str, r: &Value) -> Result<(), String> {
         "the GMP's predicted collisions",
     );
     let candidates = r["candidates"].as_u64().unwrap_or(0);
-    if algorithm == "cr-bilp" {
+    if algorithm == "cr-bilp" && strategy == "sequential" {
+        // The GMP checks candidates for the task's strategy: executed one
+        // arm at a time, R-BILP's sequence (colliding when simultaneous)
+        // is free, so it is kept (the paper: the same sequence).
+        expect(
+            candidates == 1 && r["collision_free_candidates"].as_u64() == Some(1),
+            "one candidate, free under the sequential strategy",
+        );
+        expect(r["iterations"].as_u64() == Some(1), "one iteration");
+        expect(
+            r["predicted_collisions"]
+                .as_array()
+                .is_some_and(|c| !c.is_empty()),
+            "R-BILP's sequence (it collides when simultaneous)",
+        );
+    } else if algorithm == "cr-bilp" {
         expect(
             candidates >= 2,
             "CR-BILP iterated (seed 3 collides under R-BILP)",

@@ -19,6 +19,7 @@ pub mod figures;
 pub mod mujoco;
 pub mod mujoco_bench;
 pub mod safe_point_study;
+pub mod space;
 pub mod stats;
 pub mod tables;
 pub mod tables_execution;

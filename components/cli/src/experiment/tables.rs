@@ -3,11 +3,12 @@
 //! calibration, the search space, Table 1 and Section 4.2; the executed
 //! tables (2–4, MuJoCo) are [`crate::experiment::tables_execution`].
 
-use crate::experiment::configuration::{
-    is_skipped, ConfigResult, Definition, VariantRun, SPACES, VARIANTS,
-};
+use crate::experiment::configuration::{is_skipped, ConfigResult, VARIANTS};
+use crate::experiment::space::{Definition, SPACES};
 use crate::experiment::stats::{mean, quantile, wilcoxon};
-use crate::experiment::tables_execution::{mujoco_table, table4, tables23};
+use crate::experiment::tables_execution::{
+    fmt, mujoco_table, pct, runs, table4, tables23, variant,
+};
 use std::fmt::Write;
 use tma_global_motion_planner::Strategy;
 use tma_task_planner::BalanceRule;
@@ -18,29 +19,6 @@ const PAPER_TABLE1: [(&str, &str); 3] = [
     ("r-bilp", "4.81"),
     ("cr-bilp", "4.87 + 1128 check"),
 ];
-
-fn variant(label: &str) -> usize {
-    VARIANTS.iter().position(|v| v.0 == label).unwrap_or(0)
-}
-
-/// Every run of `label` without error.
-pub(crate) fn runs<'a>(results: &'a [ConfigResult], label: &str) -> Vec<&'a VariantRun> {
-    let v = variant(label);
-    results
-        .iter()
-        .filter_map(|c| c.runs.get(v))
-        .filter(|r| r.error.is_none())
-        .collect()
-}
-
-/// Two decimals, `–` when not finite.
-pub(crate) fn fmt(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:.2}")
-    } else {
-        "–".into()
-    }
-}
 
 /// Share of configurations whose R-BILP sequence collides (of those checked).
 pub fn rbilp_collision_share(results: &[ConfigResult]) -> (usize, usize) {
@@ -114,11 +92,6 @@ fn crbilp_outcomes(out: &mut String, results: &[ConfigResult]) {
             mean(&cuts)
         );
     }
-}
-
-/// Two decimals' share: `n (x.y %)`.
-pub(crate) fn pct(n: usize, of: usize) -> String {
-    format!("{n} ({:.1} %)", 100.0 * n as f64 / of.max(1) as f64)
 }
 
 /// The feasible sequences per configuration under every space definition,
@@ -269,7 +242,7 @@ pub fn tables(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::configuration::SKIPPED;
+    use crate::experiment::configuration::{VariantRun, SKIPPED};
 
     fn run(variant: usize, error: Option<String>) -> VariantRun {
         VariantRun {

@@ -14,7 +14,6 @@
 
 use crate::experiment::configuration::{ConfigResult, Execution, VariantRun, VARIANTS};
 use crate::experiment::stats::{mean, quantile};
-use crate::experiment::tables::{fmt, pct, runs};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use tma_global_motion_planner::Strategy;
@@ -149,6 +148,35 @@ const PAPER_TABLES23: [(Strategy, [PaperRow; 5]); 2] = [
         ],
     ),
 ];
+
+/// Index of `label` in [`VARIANTS`] (0 when unknown).
+pub(crate) fn variant(label: &str) -> usize {
+    VARIANTS.iter().position(|v| v.0 == label).unwrap_or(0)
+}
+
+/// Every run of `label` without error.
+pub(crate) fn runs<'a>(results: &'a [ConfigResult], label: &str) -> Vec<&'a VariantRun> {
+    let v = variant(label);
+    results
+        .iter()
+        .filter_map(|c| c.runs.get(v))
+        .filter(|r| r.error.is_none())
+        .collect()
+}
+
+/// Two decimals, `–` when not finite.
+pub(crate) fn fmt(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.2}")
+    } else {
+        "–".into()
+    }
+}
+
+/// Two decimals' share: `n (x.y %)`.
+pub(crate) fn pct(n: usize, of: usize) -> String {
+    format!("{n} ({:.1} %)", 100.0 * n as f64 / of.max(1) as f64)
+}
 
 /// The execution of `r` by `s`, if it was planned.
 fn execution(r: &VariantRun, s: Strategy) -> Option<&Execution> {
