@@ -79,6 +79,10 @@ fn run(args: Args) -> anyhow::Result<()> {
         admission,
         gmp_name: args.bridge.gmp_name.clone(),
         gmp_timeout_s,
+        command_lead_s: bridge::awaited::lead_s(
+            cell.config.grasp_dwell_s,
+            cell.config.release_dwell_s,
+        ),
         ..BridgeOptions::default()
     };
     let mut bridge = SimBridge::new(sim, pieces, options);

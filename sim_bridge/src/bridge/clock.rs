@@ -6,7 +6,8 @@
 //!   dropped (the clock runs slow meanwhile) instead of being caught up in a burst.
 //! * `Speed::Max`: while some arm moves along a trajectory, as fast as the
 //!   physics goes; otherwise (every arm idle, holding, or waiting for a
-//!   trajectory's start time) in real time, so a planner waiting to send the
+//!   trajectory's start time, or a gripper command the plan announces
+//!   being due: `awaited.rs`) in real time, so a planner waiting to send the
 //!   next command does not see the clock race away from it.
 
 use std::time::{Duration, Instant};

@@ -30,6 +30,10 @@
 //! the reason in `message`, the refused id in `trajectory_id`); undecodable
 //! bytes are logged and dropped.
 //!
+//! Pace: [`SimBridge::busy`] tells `--speed max` when to race; not while a
+//! gripper command the last executed `TMA_EXECUTION_PLAN` announces is
+//! due (`awaited.rs`), so the planner keeps the cell's margins.
+//!
 //! Holds, as the hardware bridge's ([`super::safety`]): `TMA_ESTOP` engaged,
 //! or the global motion planner's `TMA_HEARTBEAT` silent for
 //! [`BridgeOptions::gmp_timeout_s`] of wall time once it has been seen (or
@@ -48,12 +52,11 @@
 use crate::bridge::follow::Follow;
 use tma_lcmtypes::channels;
 use tma_lcmtypes::drake::LcmtIiwaCommand;
-use tma_lcmtypes::tma::{
-    ArmStatus, Estop, GripperCommand as GripperMsg, Heartbeat, JointTrajectory,
-};
+use tma_lcmtypes::tma::{ArmStatus, Estop, GripperCommand as GripperMsg, JointTrajectory};
 use tma_lcmtypes::Message;
 use tma_wire::{readiness, Admission};
 
+use super::awaited::Awaited;
 use super::iiwa::IiwaEmu;
 use super::safety::{HoldCause, HoldChange, Holds};
 use super::translate::{self, ArmReport, BusPiece};
@@ -79,6 +82,10 @@ pub struct BridgeOptions {
     pub gmp_name: String,
     /// Its silence (wall clock, s) after which the bridge holds.
     pub gmp_timeout_s: f64,
+    /// How long before a planned gripper event its command may come (half
+    /// the cell's longer dwell, and a status period), bridge clock, s; from
+    /// then until it came the bridge is not [`SimBridge::busy`] (`awaited.rs`).
+    pub command_lead_s: f64,
 }
 
 impl Default for BridgeOptions {
@@ -92,6 +99,7 @@ impl Default for BridgeOptions {
             iiwa_command_timeout_s: 1.0,
             gmp_name: GMP_NAME.to_string(),
             gmp_timeout_s: GMP_TIMEOUT_S,
+            command_lead_s: super::awaited::lead_s(0.5, 0.5),
         }
     }
 }
@@ -135,6 +143,8 @@ pub struct SimBridge {
     buf: Vec<u8>,
     /// The cell and the task waiting for the arms, once [`SimBridge::follow_tasks`] was called.
     follow: Option<Follow>,
+    /// The gripper commands the last executed plan says are coming.
+    awaited: Awaited,
 }
 
 impl SimBridge {
@@ -183,6 +193,7 @@ impl SimBridge {
             contacts: Vec::new(),
             buf: Vec::new(),
             follow: None,
+            awaited: Awaited::default(),
         };
         bridge.refresh_readiness();
         bridge
@@ -204,13 +215,16 @@ impl SimBridge {
     }
 
     /// Whether some arm is moving along a trajectory now (started, not
-    /// finished): the pace rule of `--speed max` races only then.
-    pub fn busy(&self) -> bool {
-        (0..self.arms.len()).any(|k| {
+    /// finished) and no gripper command is awaited (`awaited.rs`): the pace
+    /// rule of `--speed max` races only then.
+    pub fn busy(&mut self) -> bool {
+        let moving = (0..self.arms.len()).any(|k| {
             self.sim
                 .progress(k)
                 .is_some_and(|p| p.elapsed >= 0.0 && !p.finished)
-        })
+        });
+        let now = self.sim.time();
+        moving && !self.awaited.waiting(now, self.options.command_lead_s)
     }
 
     /// `TMA_HEARTBEAT.state` for the bridge now: [`readiness::READY`] while it
@@ -282,84 +296,6 @@ impl SimBridge {
             }
         }
         self.refresh_readiness();
-    }
-
-    /// Every channel the bridge listens to, as one LCM regex.
-    pub fn listen_pattern(&self) -> String {
-        let mut names: Vec<String> = Vec::new();
-        if self.options.bridge_channels {
-            for a in &self.arms {
-                names.push(a.trajectory.clone());
-                names.push(a.gripper_command.clone());
-            }
-            names.push(channels::HEARTBEAT.to_string());
-            names.push(channels::ESTOP.to_string());
-            if self.follow.is_some() {
-                names.push(channels::TASK_REQUEST.to_string());
-            }
-        }
-        if self.options.iiwa_driver {
-            names.push(channels::IIWA_COMMAND.to_string());
-        }
-        format!("({})", names.join("|"))
-    }
-
-    /// Handles one message received now (the wall clock); see [`SimBridge::on_message_at`].
-    pub fn on_message(&mut self, channel: &str, bytes: &[u8]) {
-        self.on_message_at(channel, bytes, tma_bus::runtime::now_utime());
-    }
-
-    /// Handles one message received at wall time `utime` (µs since the
-    /// epoch; it times the planner's heartbeats). Bad bytes and bad content
-    /// are logged, never fatal.
-    pub fn on_message_at(&mut self, channel: &str, bytes: &[u8], utime: i64) {
-        if self.options.iiwa_driver && channel == channels::IIWA_COMMAND {
-            match LcmtIiwaCommand::decode(bytes) {
-                Ok(m) => self.on_iiwa_command(&m),
-                Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
-            }
-            return;
-        }
-        if !self.options.bridge_channels {
-            return;
-        }
-        if channel == channels::HEARTBEAT {
-            match Heartbeat::decode(bytes) {
-                Ok(hb) => {
-                    self.holds.on_heartbeat(&hb, utime);
-                    self.update_holds(utime);
-                }
-                Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
-            }
-            return;
-        }
-        if channel == channels::ESTOP {
-            match Estop::decode(bytes) {
-                Ok(e) => self.on_estop(&e, utime),
-                Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
-            }
-            return;
-        }
-        if channel == channels::TASK_REQUEST {
-            return self.on_task_request(bytes);
-        }
-        for k in 0..self.arms.len() {
-            if channel == self.arms[k].trajectory {
-                match JointTrajectory::decode(bytes) {
-                    Ok(m) => self.on_trajectory(k, &m),
-                    Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
-                }
-                return;
-            }
-            if channel == self.arms[k].gripper_command {
-                match GripperMsg::decode(bytes) {
-                    Ok(m) => self.on_gripper(k, &m),
-                    Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
-                }
-                return;
-            }
-        }
-        tracing::debug!(%channel, "not ours");
     }
 
     /// A `TMA_ESTOP` received at wall time `utime`: engaged brakes every arm
@@ -442,6 +378,7 @@ impl SimBridge {
         }
         self.gripper_ids[k] = msg.command_id;
         self.gripper_due_now[k] = true;
+        self.awaited.on_command(k);
         match translate::gripper(msg, &self.names[k]) {
             Ok(cmd) => {
                 self.gripper_faults[k] = None;
@@ -611,6 +548,8 @@ fn set_reports(reports: &mut [ArmReport], state: i8, message: &str) {
 
 #[path = "rebuild.rs"]
 mod rebuild;
+#[path = "route.rs"]
+mod route;
 pub use crate::bridge::follow::{REBUILD_SETTLE_S, REST_SPEED};
 
 #[cfg(test)]

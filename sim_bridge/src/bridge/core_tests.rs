@@ -442,3 +442,43 @@ fn readiness_says_why_not_without_bridge_channels_or_while_following_iiwa_comman
     run_until(&mut b, 1.5, T0);
     assert_eq!(b.heartbeat_state(), "ready", "IIWA_COMMAND silent for 1 s");
 }
+
+#[test]
+fn the_bridge_is_not_busy_while_a_gripper_command_of_the_executed_plan_is_due() {
+    use tma_lcmtypes::tma::{ExecutionPlan, ExecutionStep, GripperCommand};
+    let mut b = bridge();
+    run_until(&mut b, 0.1, T0);
+    let q0 = measured(&b);
+    b.on_trajectory(0, &ramp(1, &q0, &CRUISE, 2.0));
+    run_until(&mut b, 0.3, T0);
+    assert!(b.busy(), "moving along a trajectory, nothing awaited");
+    // The plan (published before the dispatch) announces a close at 1.5 s
+    // of bridge time (1.0 s after its start at 0.5 s).
+    let close = ExecutionStep {
+        arm: "left".into(),
+        kind: ExecutionStep::KIND_GRIPPER_CLOSE,
+        start_s: 1.0,
+        piece_id: 1,
+        ..Default::default()
+    };
+    let plan = ExecutionPlan {
+        start_utime: 500_000,
+        num_steps: 1,
+        steps: vec![close],
+        ..Default::default()
+    };
+    send(&mut b, channels::EXECUTION_PLAN, &plan, T0);
+    let lead = BridgeOptions::default().command_lead_s;
+    run_until(&mut b, 1.5 - lead - 0.02, T0);
+    assert!(b.busy(), "{:.3} s: before the command is due", b.time());
+    run_until(&mut b, 1.5 - lead + 0.01, T0);
+    assert!(!b.busy(), "{:.3} s: the close is due", b.time());
+    let cmd = GripperCommand {
+        command_id: 7,
+        arm: "left".into(),
+        action: GripperCommand::ACTION_CLOSE,
+        ..Default::default()
+    };
+    send(&mut b, &channels::gripper_command("left"), &cmd, T0);
+    assert!(b.busy(), "the close came: racing again");
+}

@@ -236,7 +236,10 @@ pub fn execute(
     let mut last_report = Instant::now();
     let mut finished_at: Option<Instant> = None;
     let failure = loop {
-        b.lcm.handle_timeout(Duration::from_millis(2))?;
+        if b.lcm.handle_timeout(Duration::from_millis(2))? {
+            // Drain: one message per pass would lag a racing clock.
+            b.lcm.handle_pending()?;
+        }
         let now = Instant::now();
         let mut failed = None;
         for h in b.heartbeat.try_iter() {
