@@ -49,7 +49,7 @@ use tma_integration_tests::{unique_url, Processes};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::tma::{CellState, Contact};
 
-const STRATEGIES: [&str; 4] = ["sequential", "hybrid", "parallel", "coordinated"];
+const STRATEGIES: [&str; 5] = ["sequential", "hybrid", "parallel", "coordinated", "async"];
 /// Seed of the random 8-piece task: its coordinated plan resolves two
 /// predicted arm–arm collisions by delays, so the strategies differ.
 const SEED_8: u64 = 1;

@@ -24,7 +24,7 @@ use tma_lcmtypes::channels;
 /// Seed 3: R-BILP's time-optimal sequence collides when both arms move
 /// together, so CR-BILP has to iterate (three candidates, two colliding).
 const SEED: &str = "3";
-const STRATEGIES: [&str; 4] = ["sequential", "hybrid", "parallel", "coordinated"];
+const STRATEGIES: [&str; 5] = ["sequential", "hybrid", "parallel", "coordinated", "async"];
 
 fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))

@@ -32,12 +32,12 @@ pub fn parse_algorithm(s: &str) -> Result<Algorithm, String> {
         })
 }
 
-/// `total` or `makespan` to an [`Objective`].
+/// `total`, `makespan` or `async` to an [`Objective`].
 pub fn parse_objective(s: &str) -> Result<Objective, String> {
-    [Objective::Total, Objective::Makespan]
+    [Objective::Total, Objective::Makespan, Objective::Async]
         .into_iter()
         .find(|o| serde_name(o) == s)
-        .ok_or_else(|| format!("unknown objective `{s}` (expected total or makespan)"))
+        .ok_or_else(|| format!("unknown objective `{s}` (expected total, makespan or async)"))
 }
 
 /// `auto`, `tightest`, `off` or `strict` to a [`BalanceRule`] (the task

@@ -16,7 +16,7 @@ fn a_small_experiment_writes_the_csv_tables_and_figures() {
             "--seed",
             "7",
             "--strategies",
-            "sequential,hybrid",
+            "sequential,async",
         ])
         .arg("--models")
         .arg(&models)
@@ -30,11 +30,11 @@ fn a_small_experiment_writes_the_csv_tables_and_figures() {
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
     assert_eq!(header[0], "config");
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    // 10 variants (the capped ones too: the default space is uncapped) × 2
+    // 12 variants (the capped ones too: the default space is uncapped) × 2
     // strategies per configuration, fewer only where BILP is invalid (one row then).
     for c in ["0", "1"] {
         let n = rows.iter().filter(|r| r[0] == c).count();
-        assert!((19..=20).contains(&n), "configuration {c}: {n} rows\n{csv}");
+        assert!((23..=24).contains(&n), "configuration {c}: {n} rows\n{csv}");
     }
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or(usize::MAX);
     let (alg, strat, exec) = (
@@ -53,6 +53,16 @@ fn a_small_experiment_writes_the_csv_tables_and_figures() {
             "R-BILP is checked: {r:?}"
         );
     }
+    // The interference-free limit is filled in, and no execution is far below it.
+    for r in rows
+        .iter()
+        .filter(|r| r[alg] == "r-bilp" && !r[strat].is_empty())
+    {
+        let bound: f64 = r[col("async_bound_s")].parse().unwrap_or(f64::NAN);
+        let t: f64 = r[exec].parse().unwrap_or(f64::NAN);
+        assert!(bound > 10.0, "limit {bound} s: {r:?}");
+        assert!(t > 0.9 * bound, "{} {t} s vs limit {bound} s", r[strat]);
+    }
     let tables = std::fs::read_to_string(out.join("tables.md")).unwrap_or_default();
     for t in [
         "Table 1",
@@ -61,13 +71,14 @@ fn a_small_experiment_writes_the_csv_tables_and_figures() {
         "Table 3",
         "Table 4",
         "Calibration",
+        "The asynchronous limit",
     ] {
         assert!(tables.contains(t), "{t} missing:\n{tables}");
     }
     for f in [
         "figure7_sequential.svg",
         "figure7_sequential.png",
-        "figure8_hybrid.png",
+        "figure11_async.png",
     ] {
         let bytes = std::fs::read(out.join("figures").join(f)).unwrap_or_default();
         assert!(bytes.len() > 500, "{f}: {} bytes", bytes.len());

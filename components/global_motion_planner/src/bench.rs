@@ -1,5 +1,5 @@
 //! The crate's benchmarks (`tma bench`): collision verification of a 4-piece
-//! sequence and the three safe-point searches, on a seeded scenario of the
+//! sequence, the three safe-point searches and the async strategy, on a seeded scenario of the
 //! committed cell planned by [`SimplePlanner`] (the motion-planner
 //! counterparts, `*_mp_*`, are `tma-cli`'s: this crate links no planner).
 //! Set-up (loading the cell, planning the rounds) happens once, outside the
@@ -11,7 +11,9 @@ use crate::plan::rounds::{plan_rounds, RoundPlan};
 use crate::planner::simple::SimplePlanner;
 use crate::scenario::random_sequence;
 use crate::strategy::hybrid::{find_safe_point, SafePointOptions};
+use crate::strategy::plan_sequence::{plan_strategy, StrategyOptions};
 use crate::strategy::safe_point::SafePointSearch;
+use crate::strategy::Strategy;
 use crate::verify::{check_round, verify_rounds};
 use std::sync::Arc;
 use tma_bench::Bench;
@@ -57,16 +59,10 @@ pub fn benches() -> Vec<Bench> {
     let cell = match committed_cell() {
         Ok(c) => Arc::new(c),
         Err(e) => {
-            return std::iter::once(VERIFICATION.0)
-                .chain(SEARCHES.iter().map(|s| s.0))
-                .map(|name| {
-                    let what = if name == VERIFICATION.0 {
-                        VERIFICATION.1
-                    } else {
-                        SAFE_POINT
-                    };
-                    Bench::failed(name, what, &e)
-                })
+            return std::iter::once((VERIFICATION.0, VERIFICATION.1))
+                .chain(SEARCHES.iter().map(|s| (s.0, SAFE_POINT)))
+                .chain(ASYNC.iter().map(|a| (a.0, ASYNC_WHAT)))
+                .map(|(name, what)| Bench::failed(name, what, &e))
                 .collect();
         }
     };
@@ -107,5 +103,33 @@ pub fn benches() -> Vec<Bench> {
             .ok_or("no colliding round in the 4-piece sequences of seeds 0..100");
         out.push(Bench::from_setup(name, SAFE_POINT, setup));
     }
+    for (name, pieces) in ASYNC {
+        let c = cell.clone();
+        let setup = colliding_rounds(&cell, pieces)
+            .map(|rounds| {
+                move || {
+                    // Borrows the cell only (what plan_strategy's replanning needs).
+                    let p = SimplePlanner::new(&c);
+                    let opts = StrategyOptions::default();
+                    std::hint::black_box(plan_strategy(&c, &p, &rounds, Strategy::Async, &opts))
+                        .ok();
+                }
+            })
+            .ok_or("no colliding sequence of that many pieces in seeds 0..100");
+        out.push(Bench::from_setup(name, ASYNC_WHAT, setup));
+    }
     out
+}
+
+const ASYNC: [(&str, usize); 2] = [("async_4", 4), ("async_8", 8)];
+const ASYNC_WHAT: &str = "the async strategy (delays, final verification) on a planned sequence that collides in rounds, SimplePlanner trajectories";
+
+/// The planned rounds of the first seeded `pieces`-piece sequence whose
+/// simultaneous execution collides (what gives the async strategy work).
+fn colliding_rounds(cell: &Cell, pieces: usize) -> Option<RoundPlan> {
+    let planner = SimplePlanner::new(cell);
+    (0..100).find_map(|seed| {
+        let rounds = plan_rounds(cell, &random_sequence(cell, pieces, seed)?, &planner).ok()?;
+        (!verify_rounds(cell, &rounds).is_free()).then_some(rounds)
+    })
 }

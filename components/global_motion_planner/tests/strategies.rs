@@ -196,10 +196,10 @@ fn every_strategy_is_collision_free_under_a_dense_recheck_and_keeps_the_order() 
 }
 
 #[test]
-fn coordinated_beats_the_paper_strategies_on_mean_makespan() {
+fn coordinated_beats_the_paper_strategies_and_async_beats_coordinated_on_mean_makespan() {
     let cell = cell();
     let planner = SimplePlanner::new(&cell);
-    let rows: Vec<[f64; 4]> = (0..seeds() / 3 + 4)
+    let rows: Vec<[f64; 5]> = (0..seeds() / 3 + 4)
         .into_par_iter()
         .filter_map(|seed| {
             let rounds = plan_rounds(
@@ -208,7 +208,7 @@ fn coordinated_beats_the_paper_strategies_on_mean_makespan() {
                 &planner,
             )
             .ok()?;
-            let mut row = [0.0; 4];
+            let mut row = [0.0; 5];
             for (k, s) in Strategy::ALL.into_iter().enumerate() {
                 row[k] = plan_strategy(&cell, &planner, &rounds, s, &StrategyOptions::default())
                     .ok()?
@@ -223,12 +223,13 @@ fn coordinated_beats_the_paper_strategies_on_mean_makespan() {
         rows.len()
     );
     let mean = |k: usize| rows.iter().map(|r| r[k]).sum::<f64>() / rows.len() as f64;
-    let (seq, hyb, par, co) = (mean(0), mean(1), mean(2), mean(3));
-    eprintln!("mean makespan over {} tasks: sequential {seq:.2}, hybrid {hyb:.2}, parallel {par:.2}, coordinated {co:.2}", rows.len());
+    let (seq, hyb, par, co, asy) = (mean(0), mean(1), mean(2), mean(3), mean(4));
+    eprintln!("mean makespan over {} tasks: sequential {seq:.2}, hybrid {hyb:.2}, parallel {par:.2}, coordinated {co:.2}, async {asy:.2}", rows.len());
     assert!(
         co < hyb && co < par && co < seq,
         "coordinated {co:.2} vs hybrid {hyb:.2}, parallel {par:.2}, sequential {seq:.2}"
     );
+    assert!(asy < co, "async {asy:.2} vs coordinated {co:.2}");
 }
 
 #[test]

@@ -100,10 +100,15 @@ fn a_conflict_row_cuts_exactly_the_sequences_that_contain_it() {
             BalanceRule::Auto
         };
         let space = Space::new(&pb, true, balance).expect("space");
-        let total = case % 2 == 0;
-        let model =
-            MakespanModel::build(&pb, Metric::Time, &space, &SolverOptions::default(), total)
-                .expect("model");
+        let objective = [Objective::Total, Objective::Makespan, Objective::Async][case % 3];
+        let model = MakespanModel::build(
+            &pb,
+            Metric::Time,
+            &space,
+            &SolverOptions::default(),
+            objective,
+        )
+        .expect("model");
         let all = all_sequences(&space);
         for _ in 0..6 {
             let at = rng.gen_range(0..all.len());

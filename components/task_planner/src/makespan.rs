@@ -1,7 +1,8 @@
 //! The position-indexed MILP of the makespan objective (beyond the paper):
 //! minimise Σ_r max_k (time of arm k in round r), with rounds as defined in
-//! [`crate::sequence`]; with `total`, the same structure minimises Σ_kr t_kr
-//! (the paper's objective) instead ([`crate::Formulation::Positions`]).
+//! [`crate::sequence`]; the same structure minimises Σ_kr t_kr (the
+//! paper's total, [`crate::Formulation::Positions`]) or max_k Σ_r t_kr
+//! (the async objective: one maximum M ≥ Σ_r t_kr per arm) instead.
 //!
 //! Variables: z_kir ∈ {0,1}, arm k handles piece i as its r-th piece
 //! (r < R, R = the longest route the [`Space`] admits); transitions
@@ -20,7 +21,7 @@ use crate::conflict::Conflict;
 use crate::error::PlanError;
 use crate::incumbent::total_incumbents;
 use crate::milp::{is_set, Milp, SolverOptions};
-use crate::problem::{Arc, Metric, Problem};
+use crate::problem::{Arc, Metric, Objective, Problem};
 use crate::space::Space;
 use highs::{Col, RowProblem};
 
@@ -45,24 +46,28 @@ pub(crate) struct MakespanModel {
 
 impl MakespanModel {
     /// Builds the model of a validated problem over `space`, minimising
-    /// `metric`'s makespan, or its total with `total`.
+    /// `objective` in `metric`.
     pub fn build(
         problem: &Problem,
         metric: Metric,
         space: &Space,
         options: &SolverOptions,
-        total: bool,
+        objective: Objective,
     ) -> Result<Self, PlanError> {
+        let total = objective == Objective::Total;
         let p = space.num_pieces();
         let kk = space.num_arms();
         let rounds = space.longest_route();
         let mut pb = RowProblem::default();
         // With `total`, the t_kr terms are the objective and there are no m_r.
         let unit = if total { 1.0 } else { 0.0 };
-        let m: Vec<Col> = (0..rounds)
-            .filter(|_| !total)
-            .map(|_| pb.add_column(1.0, 0.0..))
-            .collect();
+        // The maxima: m_r per round (makespan), one M (async), none (total).
+        let maxima = match objective {
+            Objective::Total => 0,
+            Objective::Makespan => rounds,
+            Objective::Async => 1,
+        };
+        let m: Vec<Col> = (0..maxima).map(|_| pb.add_column(1.0, 0.0..)).collect();
         let mut z = vec![vec![vec![None; rounds]; p]; kk];
         // (row terms of t_kr) per arm and round, built alongside the columns.
         let mut t: Vec<Vec<Vec<(Col, f64)>>> = vec![vec![Vec::new(); rounds]; kk];
@@ -130,11 +135,16 @@ impl MakespanModel {
                         pb.add_row(0.0..=0.0, &into);
                     }
                 }
-                if let Some(&mr) = m.get(r) {
+                if objective == Objective::Makespan {
                     let mut row = std::mem::take(&mut t[k][r]);
-                    row.push((mr, -1.0));
+                    row.push((m[r], -1.0));
                     pb.add_row(..=0.0, &row);
                 }
+            }
+            if objective == Objective::Async {
+                let mut row: Vec<(Col, f64)> = t[k].iter_mut().flat_map(std::mem::take).collect();
+                row.push((m[0], -1.0));
+                pb.add_row(..=0.0, &row);
             }
         }
         let num_cols = pb.num_cols();

@@ -169,11 +169,8 @@ impl SequenceModel {
             Objective::Total if !positions => {
                 Self::Routing(RoutingModel::build(problem, metric, space, &o.solver)?)
             }
-            Objective::Total => Self::Positions(MakespanModel::build(
-                problem, metric, space, &o.solver, true,
-            )?),
-            Objective::Makespan => Self::Positions(MakespanModel::build(
-                problem, metric, space, &o.solver, false,
+            objective => Self::Positions(MakespanModel::build(
+                problem, metric, space, &o.solver, objective,
             )?),
         })
     }

@@ -186,6 +186,9 @@ pub enum Objective {
     /// Σ_r max_k (time of arm k in round r): what round-synchronised
     /// simultaneous execution takes (beyond the paper).
     Makespan,
+    /// max_k Σ_r (time of arm k in round r): what asynchronous execution
+    /// takes without interference, the arms never waiting (beyond the paper).
+    Async,
 }
 
 impl Problem {

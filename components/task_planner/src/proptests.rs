@@ -82,6 +82,11 @@ fn makespan_milp_equals_enumerated_best_makespan() {
 }
 
 #[test]
+fn async_milp_equals_enumerated_best_longest_arm() {
+    milp_matches_enumeration(Objective::Async, &[(2, 120, 31), (3, 80, 32), (4, 20, 33)]);
+}
+
+#[test]
 fn bilp_equals_enumerated_best_distance_without_reachability() {
     let mut rng = ChaCha8Rng::seed_from_u64(21);
     let mut invalid = 0;

@@ -137,6 +137,14 @@ pub(crate) fn total_and_makespan(rounds: &[Vec<f64>]) -> (f64, f64) {
     (total, makespan)
 }
 
+/// max over arms of the arm's own total: the asynchronous makespan without interference.
+pub(crate) fn longest_arm(rounds: &[Vec<f64>]) -> f64 {
+    rounds
+        .iter()
+        .map(|a| a.iter().sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
 fn arc_nodes(arc: Arc) -> (NodeIx, NodeIx) {
     match arc {
         Arc::HomeToPick(i) => (NodeIx::Home, NodeIx::Pick(i)),
@@ -224,10 +232,12 @@ pub(crate) fn objective_value(
     objective: Objective,
     orders: &[Vec<usize>],
 ) -> f64 {
-    let (total, makespan) = total_and_makespan(&round_costs(problem, metric, orders));
+    let rounds = round_costs(problem, metric, orders);
+    let (total, makespan) = total_and_makespan(&rounds);
     match objective {
         Objective::Total => total,
         Objective::Makespan => makespan,
+        Objective::Async => longest_arm(&rounds),
     }
 }
 

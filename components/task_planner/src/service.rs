@@ -122,10 +122,11 @@ pub fn parse_request(req: &tma::TaskRequest) -> Result<TaskSpec, RequestError> {
             Objective::Total
         }
         tma::TaskRequest::OBJECTIVE_MAKESPAN => Objective::Makespan,
+        tma::TaskRequest::OBJECTIVE_ASYNC => Objective::Async,
         o => {
             return Err(err(
                 "objective",
-                format!("unknown value {o} (expected 0..=3)"),
+                format!("unknown value {o} (expected 0..=4)"),
             ))
         }
     };

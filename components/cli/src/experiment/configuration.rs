@@ -43,7 +43,7 @@ pub const RANDOM_SEQUENCES: usize = 500;
 /// objective, capped). A capped variant plans in the capped space
 /// ([`BalanceRule::Auto`], ⌈p/K⌉ pieces per arm) whatever the experiment's
 /// balance; it is left out when the experiment's space is that one.
-pub const VARIANTS: [(&str, Algorithm, Objective, bool); 10] = [
+pub const VARIANTS: [(&str, Algorithm, Objective, bool); 12] = [
     ("bilp", Algorithm::Bilp, Objective::Total, false),
     ("r-bilp", Algorithm::RBilp, Objective::Total, false),
     ("cr-bilp", Algorithm::CrBilp, Objective::Total, false),
@@ -62,6 +62,8 @@ pub const VARIANTS: [(&str, Algorithm, Objective, bool); 10] = [
         Objective::Makespan,
         false,
     ),
+    ("r-bilp/async", Algorithm::RBilp, Objective::Async, false),
+    ("cr-bilp/async", Algorithm::CrBilp, Objective::Async, false),
     ("r-bilp/capped", Algorithm::RBilp, Objective::Total, true),
     ("cr-bilp/capped", Algorithm::CrBilp, Objective::Total, true),
 ];
@@ -168,6 +170,10 @@ pub struct ConfigResult {
     pub feasible_by_definition: Vec<f64>,
     /// Mean estimated total of [`RANDOM_SEQUENCES`] random feasible sequences, s.
     pub random_mean_s: f64,
+    /// The interference-free asynchronous limit, s: the least, over the
+    /// feasible sequences of the experiment's space, of the longest arm's
+    /// estimated total (the task planner's async optimum, reach respected).
+    pub async_bound_s: f64,
     /// Per variant, in [`VARIANTS`] order.
     pub runs: Vec<VariantRun>,
     /// Wall time of every plan simulated in MuJoCo (shared plans once), s.
@@ -323,6 +329,7 @@ pub fn run_config(
         feasible: f64::NAN,
         feasible_by_definition: Vec::new(),
         random_mean_s: f64::NAN,
+        async_bound_s: f64::NAN,
         runs: Vec::new(),
         mujoco_wall_s: Vec::new(),
         safe_points: Vec::new(),
@@ -344,6 +351,16 @@ pub fn run_config(
     out.feasible_by_definition = SPACES.iter().map(|d| d.count(&task.problem)).collect();
     out.random_mean_s = random_mean(&task, RANDOM_SEQUENCES, seed).unwrap_or(f64::NAN);
     let session = task.session();
+    out.async_bound_s = session
+        .plan_for(&Ask {
+            algorithm: Algorithm::RBilp,
+            objective: Objective::Async,
+            seed,
+            check: false,
+            balance,
+            under: None,
+        })
+        .map_or(f64::NAN, |p| p.objective_value);
     let physics = mujoco.map(|models| Physics {
         models,
         scenario: &scenario,
@@ -435,7 +452,7 @@ pub fn run_config(
 }
 
 /// The CSV header of [`csv_rows`].
-pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,conflict_cuts,no_free_sequence,executed_makespan_s,predicted_collisions,gmp_ms,error,executed_s,arm_arm_contacts,unplanned_piece_contacts,pieces_placed,pieces_total,execution_error,estimate_ms,feasible_sequences,balance";
+pub const CSV_HEADER: &str = "config,seed,algorithm,objective,strategy,valid,rounds,estimated_total_s,estimated_makespan_s,iterations,collision_free,sequence_ms,collision_check_ms,conflict_cuts,no_free_sequence,executed_makespan_s,predicted_collisions,gmp_ms,error,executed_s,arm_arm_contacts,unplanned_piece_contacts,pieces_placed,pieces_total,execution_error,estimate_ms,feasible_sequences,balance,async_bound_s";
 
 fn field(x: f64) -> String {
     if x.is_finite() {
@@ -454,10 +471,11 @@ pub fn csv_rows(c: &ConfigResult, balance: BalanceRule) -> Vec<String> {
     let tail = |capped: bool| {
         let b = if capped { BalanceRule::Auto } else { balance };
         format!(
-            "{},{},{}",
+            "{},{},{},{}",
             field(c.estimate_ms),
             field(c.feasible),
-            serde_name(&b)
+            serde_name(&b),
+            field(c.async_bound_s)
         )
     };
     if let Some(e) = &c.error {

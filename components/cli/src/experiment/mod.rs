@@ -22,6 +22,7 @@ pub mod safe_point_study;
 pub mod space;
 pub mod stats;
 pub mod tables;
+pub mod tables_async;
 pub mod tables_execution;
 
 use crate::experiment::configuration::{csv_rows, run_config, ConfigResult, CSV_HEADER, VARIANTS};
@@ -84,13 +85,14 @@ fn write(path: &Path, text: &str, files: &mut Vec<PathBuf>) -> anyhow::Result<()
     Ok(())
 }
 
-/// The figure number of a strategy (the paper's 7–9; 10 is ours).
+/// The figure number of a strategy (the paper's 7–9; 10 and 11 are ours).
 fn figure_number(s: Strategy) -> usize {
     match s {
         Strategy::Sequential => 7,
         Strategy::Hybrid => 8,
         Strategy::Parallel => 9,
         Strategy::Coordinated => 10,
+        Strategy::Async => 11,
     }
 }
 
@@ -221,7 +223,7 @@ pub struct Args {
     #[arg(long, default_value = "off", value_parser = crate::plan_cmd::parse_balance)]
     balance: BalanceRule,
     /// Strategies to execute, comma-separated; `none` for sequences and collision checks only
-    #[arg(long, value_delimiter = ',', default_value = "sequential,hybrid,parallel,coordinated", value_parser = parse_strategy)]
+    #[arg(long, value_delimiter = ',', default_value = "sequential,hybrid,parallel,coordinated,async", value_parser = parse_strategy)]
     strategies: Vec<Option<Strategy>>,
     /// Output folder (results.csv, tables.md, figures/)
     #[arg(long)]

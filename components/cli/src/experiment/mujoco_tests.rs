@@ -171,6 +171,7 @@ fn a_plan_the_bridge_refuses_is_a_row_naming_the_refusal() {
         feasible: 24.0,
         feasible_by_definition: Vec::new(),
         random_mean_s: 1.0,
+        async_bound_s: f64::NAN,
         runs: vec![VariantRun {
             variant: 1,
             valid: true,

@@ -228,6 +228,7 @@ pub fn tables(
     section42(&mut out, results);
     tables23(&mut out, results, mujoco);
     table4(&mut out, results, strategies, mujoco);
+    crate::experiment::tables_async::limit_table(&mut out, results, strategies, mujoco);
     if strategies.contains(&Strategy::Hybrid) {
         let samples: Vec<_> = results.iter().flat_map(|c| c.safe_points.clone()).collect();
         out.push_str(&crate::experiment::safe_point_study::table(&samples));
@@ -270,6 +271,7 @@ mod tests {
             feasible: 24.0,
             feasible_by_definition: vec![24.0; SPACES.len()],
             random_mean_s: 70.0,
+            async_bound_s: 40.0,
             runs: (0..VARIANTS.len())
                 .map(|v| {
                     let skipped = skip && matches!(VARIANTS[v].0, "bseq" | "wseq");

@@ -179,7 +179,7 @@ pub(crate) fn pct(n: usize, of: usize) -> String {
 }
 
 /// The execution of `r` by `s`, if it was planned.
-fn execution(r: &VariantRun, s: Strategy) -> Option<&Execution> {
+pub(crate) fn execution(r: &VariantRun, s: Strategy) -> Option<&Execution> {
     r.executions
         .iter()
         .find(|e| e.strategy == s && e.makespan_s.is_finite())
@@ -187,7 +187,7 @@ fn execution(r: &VariantRun, s: Strategy) -> Option<&Execution> {
 
 /// How long the execution took: MuJoCo's executed time when it ran (and
 /// finished), else the planned makespan.
-fn executed_s(e: &Execution, mujoco: bool) -> f64 {
+pub(crate) fn executed_s(e: &Execution, mujoco: bool) -> f64 {
     match (&e.mujoco, mujoco) {
         (Some(m), true) => m.executed_s,
         _ => e.makespan_s,

@@ -66,6 +66,7 @@ pub const STRATEGIES: Names = Names {
         ("hybrid", TaskRequest::STRATEGY_HYBRID),
         ("parallel", TaskRequest::STRATEGY_PARALLEL),
         ("coordinated", TaskRequest::STRATEGY_COORDINATED),
+        ("async", TaskRequest::STRATEGY_ASYNC),
     ],
 };
 
@@ -87,6 +88,7 @@ pub const OBJECTIVES: Names = Names {
         ("time", TaskRequest::OBJECTIVE_TIME),
         ("distance", TaskRequest::OBJECTIVE_DISTANCE),
         ("makespan", TaskRequest::OBJECTIVE_MAKESPAN),
+        ("async", TaskRequest::OBJECTIVE_ASYNC),
     ],
 };
 

@@ -156,6 +156,7 @@ pub fn strategy_code(s: Strategy) -> i8 {
         Strategy::Hybrid => tma::ExecutionPlan::STRATEGY_HYBRID,
         Strategy::Parallel => tma::ExecutionPlan::STRATEGY_PARALLEL,
         Strategy::Coordinated => tma::ExecutionPlan::STRATEGY_COORDINATED,
+        Strategy::Async => tma::ExecutionPlan::STRATEGY_ASYNC,
     }
 }
 

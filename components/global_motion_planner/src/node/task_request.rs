@@ -144,10 +144,11 @@ pub fn parse_task(cell: &Cell, req: &tma::TaskRequest) -> Result<TaskSpec, Input
         tma::TaskRequest::STRATEGY_HYBRID => Strategy::Hybrid,
         tma::TaskRequest::STRATEGY_PARALLEL => Strategy::Parallel,
         tma::TaskRequest::STRATEGY_COORDINATED => Strategy::Coordinated,
+        tma::TaskRequest::STRATEGY_ASYNC => Strategy::Async,
         s => {
             return Err(err(
                 "strategy".into(),
-                format!("unknown value {s} (expected 0..=3)"),
+                format!("unknown value {s} (expected 0..=4)"),
             ))
         }
     };

@@ -56,6 +56,12 @@ pub enum Resolution {
         /// The arms that parked.
         parked: Vec<String>,
     },
+    /// Asynchronous execution could not be kept (`why`): the task ran in
+    /// rounds, as the coordinated strategy runs it.
+    Rounds {
+        /// What stopped it.
+        why: String,
+    },
     /// One arm delayed.
     Delay {
         /// The delayed arm.

@@ -88,6 +88,31 @@ fn rest_points(m: &RoundMotion, before: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The smallest delay up to `limit` that `clear` accepts: the first clear one
+/// on the coarse grid, refined on the fine grid below it (the first clear
+/// fine delay), or `None`.
+pub fn smallest_clear(
+    limit: f64,
+    opts: &CoordinationOptions,
+    mut clear: impl FnMut(f64) -> bool,
+) -> Option<f64> {
+    let mut d = opts.coarse_s;
+    while d <= limit + 1e-9 {
+        if clear(d) {
+            let mut f = (d - opts.coarse_s).max(0.0) + opts.fine_s;
+            while f < d - 1e-9 {
+                if clear(f) {
+                    return Some(f);
+                }
+                f += opts.fine_s;
+            }
+            return Some(d);
+        }
+        d += opts.coarse_s;
+    }
+    None
+}
+
 /// The best delay for a colliding round (first collision at `collision_s`).
 pub fn find_delay(
     cell: &Cell,
@@ -115,25 +140,9 @@ pub fn find_delay(
         for p in rest_points(m, collision_s) {
             let bound = best.map_or(f64::INFINITY, |b| b.round_s) - m.duration();
             let limit = max_delay.min(bound);
-            let mut coarse = None;
-            let mut d = opts.coarse_s;
-            while d <= limit + 1e-9 {
-                if clear(p, d) {
-                    coarse = Some(d);
-                    break;
-                }
-                d += opts.coarse_s;
-            }
-            let Some(dc) = coarse else { continue };
-            let mut found = dc;
-            let mut f = (dc - opts.coarse_s).max(0.0) + opts.fine_s;
-            while f < dc - 1e-9 {
-                if clear(p, f) {
-                    found = f;
-                    break;
-                }
-                f += opts.fine_s;
-            }
+            let Some(found) = smallest_clear(limit, opts, |d| clear(p, d)) else {
+                continue;
+            };
             let round_s = o.duration().max(m.duration() + found);
             if best.is_none_or(|b| round_s < b.round_s - 1e-9) {
                 best = Some(Delay {

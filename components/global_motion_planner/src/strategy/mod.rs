@@ -11,12 +11,15 @@
 //!   searches), then one after the other;
 //! * [`parallel`] — master straight, slave beside it, then swap;
 //! * [`coordinated`] — the cheapest delay of one arm;
+//! * [`asynchronous`] — no rounds: each arm its whole sequence, conflicts
+//!   resolved by the smallest delays (a temporal plan graph);
 //!
 //! and what they share: [`simultaneous`] (the round loop of hybrid and
 //! coordinated), [`solo`] (one arm alone while the other keeps out of its
 //! way, parking if needed), [`retime`] (cutting trajectories and stopping or
 //! starting them at rest).
 
+pub mod asynchronous;
 pub mod coordinated;
 pub mod hybrid;
 pub mod parallel;
@@ -41,15 +44,19 @@ pub enum Strategy {
     Parallel,
     /// Rounds together; on a collision, the cheapest delay of one arm.
     Coordinated,
+    /// No rounds: each arm its whole sequence back to back, conflicts
+    /// resolved by the smallest delays.
+    Async,
 }
 
 impl Strategy {
     /// Every strategy.
-    pub const ALL: [Strategy; 4] = [
+    pub const ALL: [Strategy; 5] = [
         Strategy::Sequential,
         Strategy::Hybrid,
         Strategy::Parallel,
         Strategy::Coordinated,
+        Strategy::Async,
     ];
 
     /// The name used on the command line and in JSON.
@@ -59,6 +66,7 @@ impl Strategy {
             Strategy::Hybrid => "hybrid",
             Strategy::Parallel => "parallel",
             Strategy::Coordinated => "coordinated",
+            Strategy::Async => "async",
         }
     }
 }
@@ -71,7 +79,7 @@ impl std::str::FromStr for Strategy {
             .find(|x| x.name() == s)
             .ok_or_else(|| {
                 format!(
-                    "unknown strategy `{s}` (expected sequential, hybrid, parallel or coordinated)"
+                    "unknown strategy `{s}` (expected sequential, hybrid, parallel, coordinated or async)"
                 )
             })
     }

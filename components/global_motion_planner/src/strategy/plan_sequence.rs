@@ -9,6 +9,7 @@ use crate::error::Result;
 use crate::plan::rounds::{plan_rounds, RoundPlan};
 use crate::plan::ExecutionPlan;
 use crate::planner::ArmPlanner;
+use crate::strategy::asynchronous::asynchronous;
 use crate::strategy::coordinated::{coordinated, CoordinationOptions};
 use crate::strategy::hybrid::{hybrid, SafePointOptions};
 use crate::strategy::parallel::{parallel, ParallelOptions};
@@ -23,7 +24,7 @@ use tma_cell::Cell;
 pub struct StrategyOptions {
     /// Hybrid: the safe-point search.
     pub safe_point: SafePointOptions,
-    /// Coordinated: the delay grids.
+    /// Coordinated and async: the delay grids.
     pub coordination: CoordinationOptions,
     /// Parallel: the aside pose.
     pub parallel: ParallelOptions,
@@ -42,6 +43,7 @@ pub fn plan_strategy(
         Strategy::Hybrid => hybrid(cell, planner, rounds, &opts.safe_point),
         Strategy::Parallel => parallel(cell, planner, rounds, &opts.parallel),
         Strategy::Coordinated => coordinated(cell, planner, rounds, &opts.coordination),
+        Strategy::Async => asynchronous(cell, planner, rounds, &opts.coordination),
     }
 }
 

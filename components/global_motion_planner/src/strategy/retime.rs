@@ -38,7 +38,7 @@ pub fn suffix(t: &JointTrajectory, s: f64) -> JointTrajectory {
 }
 
 /// The exact restriction of `t` to `[a, b]` (clamped to its span), in `t`'s time.
-fn window(t: &JointTrajectory, a: f64, b: f64) -> JointTrajectory {
+pub fn window(t: &JointTrajectory, a: f64, b: f64) -> JointTrajectory {
     let (a, b) = (a.max(t.start_time()), b.min(t.end_time()));
     let at = |x: f64| {
         let (q, qd) = t.sample(x);
