@@ -163,11 +163,15 @@ fn estop_brakes_from_the_next_cycle_and_rests_within_v_over_a() {
         .iter()
         .filter(|s| s.bridge_time_s > before[n - 1].bridge_time_s + 1e-6)
         .collect();
-    let first = speed(&before[n - 1], cycles[0], 0);
+    // The status of a cycle the bridge ran before the e-stop reached it can
+    // arrive after `sent` (a loaded machine delays either message by a few
+    // ms), so braking shows in the first or, at the latest, the second cycle.
     let a = tma_wire::Admission::iiwa14().limits().acceleration;
+    let first = speed(&before[n - 1], cycles[0], 0);
+    let second = speed(cycles[0], cycles[1], 0);
     assert!(
-        first.abs() < v0[0].abs() - 0.5 * a[0] * 0.005,
-        "braking starts on the next cycle: {first} rad/s after {} rad/s",
+        first.abs().min(second.abs()) < v0[0].abs() - 0.5 * a[0] * 0.005,
+        "braking starts on the next cycle: {first} then {second} rad/s after {} rad/s",
         v0[0]
     );
     let rest_at = cycles

@@ -79,7 +79,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         admission,
         gmp_name: args.bridge.gmp_name.clone(),
         gmp_timeout_s,
-        command_lead_s: bridge::awaited::lead_s(
+        command_lead_s: BridgeOptions::command_lead_s(
             cell.config.grasp_dwell_s,
             cell.config.release_dwell_s,
         ),

@@ -6,20 +6,13 @@
 //! arm stands still for that half dwell (0.25 s) of wall time. Racing at
 //! 100× real time that margin is 2.5 ms, less than a loaded machine's
 //! scheduling delay, and a late close misses its piece. So from
-//! [`BridgeOptions::command_lead_s`](super::BridgeOptions) before each
+//! `BridgeOptions::command_lead_s` (`core.rs`) before each
 //! gripper event of the last executed `TMA_EXECUTION_PLAN` until its arm's
 //! next command has come (or the event has passed), the bridge is not busy
 //! and the clock keeps real time: the cell's margins, at a few milliseconds
 //! of wall time per event. A plan of someone else, or none, changes nothing.
 
 use tma_lcmtypes::tma::{ExecutionPlan, ExecutionStep};
-
-/// [`BridgeOptions::command_lead_s`](super::BridgeOptions) for a cell with
-/// these grasp and release dwells, s: the planner sends a command half a
-/// dwell before its event, seen on a status at most one period late.
-pub fn lead_s(grasp_dwell_s: f64, release_dwell_s: f64) -> f64 {
-    0.5 * grasp_dwell_s.max(release_dwell_s) + super::ARM_STATUS_PERIOD_S
-}
 
 /// One gripper event still to be commanded: arm index and bridge time, s.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -88,6 +88,15 @@ pub struct BridgeOptions {
     pub command_lead_s: f64,
 }
 
+impl BridgeOptions {
+    /// [`BridgeOptions::command_lead_s`] for a cell with these grasp and
+    /// release dwells, s: the planner sends a command half a dwell before
+    /// its event, and sees the bridge clock on a status at most one period late.
+    pub fn command_lead_s(grasp_dwell_s: f64, release_dwell_s: f64) -> f64 {
+        0.5 * grasp_dwell_s.max(release_dwell_s) + ARM_STATUS_PERIOD_S
+    }
+}
+
 impl Default for BridgeOptions {
     /// Bridge channels on, no driver emulation, [`Admission::iiwa14`] (the
     /// embedded URDF, the shared defaults), [`GMP_NAME`] lost after [`GMP_TIMEOUT_S`].
@@ -99,7 +108,7 @@ impl Default for BridgeOptions {
             iiwa_command_timeout_s: 1.0,
             gmp_name: GMP_NAME.to_string(),
             gmp_timeout_s: GMP_TIMEOUT_S,
-            command_lead_s: super::awaited::lead_s(0.5, 0.5),
+            command_lead_s: BridgeOptions::command_lead_s(0.5, 0.5),
         }
     }
 }
