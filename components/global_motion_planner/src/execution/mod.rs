@@ -12,7 +12,7 @@
 //! `ARM_STATUS_<ARM>`, publishes `TMA_EXECUTION_PLAN`, sends the
 //! [`Dispatch`] (one trajectory per arm, gripper commands as the clock
 //! reaches them), follows it with a [`Monitor`] and reports
-//! `TMA_TASK_STATUS` progress (`STATE_EXECUTING`). Before anything is sent
+//! `TMA_TASK_STATUS` progress (`STATE_EXECUTING`, from dispatch on). Before anything is sent
 //! the fresh statuses must say every arm's bridge is ready
 //! ([`BridgeReadiness::check`]); a bridge that is not fails the task with its
 //! reason and nothing moves. On a failure each arm gets a hold at its
@@ -233,7 +233,8 @@ pub fn execute(
         makespan_s = plan.makespan_s(),
         "dispatched"
     );
-    let mut last_report = Instant::now();
+    // The first report goes out on the first pass: EXECUTING from dispatch.
+    let mut last_report: Option<Instant> = None;
     let mut finished_at: Option<Instant> = None;
     let failure = loop {
         if b.lcm.handle_timeout(Duration::from_millis(2))? {
@@ -290,8 +291,8 @@ pub fn execute(
         if b.stop.load(Ordering::Relaxed) {
             break Some("the global motion planner was asked to stop".into());
         }
-        if now.duration_since(last_report) >= opts.progress_every {
-            last_report = now;
+        if last_report.map_or(true, |t| now.duration_since(t) >= opts.progress_every) {
+            last_report = Some(now);
             let p = Progress {
                 executed_s: out.executed_s,
                 pieces_placed: out.placed as i32,
