@@ -126,7 +126,7 @@ const ASYNC_WHAT: &str = "the async strategy (delays, final verification) on a p
 
 /// The planned rounds of the first seeded `pieces`-piece sequence whose
 /// simultaneous execution collides (what gives the async strategy work).
-fn colliding_rounds(cell: &Cell, pieces: usize) -> Option<RoundPlan> {
+pub(crate) fn colliding_rounds(cell: &Cell, pieces: usize) -> Option<RoundPlan> {
     let planner = SimplePlanner::new(cell);
     (0..100).find_map(|seed| {
         let rounds = plan_rounds(cell, &random_sequence(cell, pieces, seed)?, &planner).ok()?;

@@ -6,19 +6,24 @@
 //! rest at both ends) are nodes in a chain, started as early as the chain
 //! allows. A conflict — the first collision of the two timelines under the
 //! cell's continuous pair check — between the segments the arms are in then
-//! becomes a precedence: one of the moving arms holds at the end of its
-//! previous segment until the other has got far enough (a delay `δ` of its
-//! segment and everything after it). Candidates: each moving arm as the one
-//! that waits, delays on the coordination grids (coarse, then fine below
-//! the first clear one), accepted when the pair is clear from the pause
-//! until both conflicting segments have ended (`δ` shifts everything after);
-//! the one with the shortest makespan wins. Conflicts are taken in time
-//! order, and each resolution clears both arms' conflicting segments, so the
-//! loop ends after at most as many rounds as there are segments.
+//! becomes a precedence: one of the arms holds at the end of one of its
+//! segments until the other has got far enough (a delay `δ` of the next
+//! segment and everything after it). Candidates: each arm as the one that
+//! waits, paused before the segment it is in at the conflict or before an
+//! earlier one not fixed by an earlier resolution (so the other arm can pass
+//! where this one would stand), delays on the coordination grids (coarse,
+//! then fine below the first clear one), accepted when the pair is clear
+//! from the pause until both conflicting segments have ended (`δ` shifts
+//! everything after); the one with the shortest makespan wins. A delay whose
+//! check collides while the waiting arm still stands at its pause point ends
+//! that pause point's scan: a longer wait collides there too. Conflicts are
+//! taken in time order, and each resolution clears both arms' conflicting
+//! segments, so the loop ends.
 //!
 //! Where no delay clears a conflict (an arm finished and standing at home in
-//! the other's way), or the timed plan would touch a piece the motion
-//! planner was told lies elsewhere, the task runs in rounds instead
+//! the other's way, or at a pause point the other arm must cross), or the
+//! timed plan would touch a piece the motion planner was told lies
+//! elsewhere, the task runs in rounds instead
 //! ([`crate::strategy::coordinated`]), marked [`Resolution::Rounds`].
 
 use crate::error::Result;
@@ -26,13 +31,13 @@ use crate::plan::rounds::{PlannedSegment, RoundPlan};
 use crate::plan::timeline::ArmTimeline;
 use crate::plan::{ExecutionPlan, Resolution};
 use crate::planner::ArmPlanner;
-use crate::strategy::coordinated::{coordinated, smallest_clear, CoordinationOptions};
+use crate::strategy::coordinated::{coordinated, smallest_clear, CoordinationOptions, Scan};
 use crate::strategy::retime::window;
 use crate::strategy::solo::return_home;
 use crate::strategy::Strategy;
 use crate::verify::{check_pair, deepest, PredictedCollision};
 use tma_cell::trajectory::JointTrajectory;
-use tma_cell::trajectory_pair::ArmMotion;
+use tma_cell::trajectory_pair::{ArmMotion, PairReport};
 use tma_cell::{Cell, JointVector};
 
 /// One arm's whole sequence: its planned segments and when each starts.
@@ -153,34 +158,58 @@ impl<'a> ArmPath<'a> {
     }
 }
 
-/// A path's motion restricted to `[a, b]`, from t = 0.
-struct Cut {
+/// A path's whole motion from t = 0: its trajectory and carrying intervals
+/// (built once per path, cut per check).
+struct Whole {
+    arm: usize,
     trajectory: JointTrajectory,
     carrying: Vec<(f64, f64)>,
 }
 
-impl Cut {
-    fn new(path: &ArmPath, a: f64, b: f64) -> Self {
-        let (t, c) = path.motion();
-        // Past its end an arm stands where it stopped.
-        let t = if b > t.end_time() {
-            t.then(&JointTrajectory::hold(t.end(), b - t.end_time()))
+impl Whole {
+    fn new(path: &ArmPath) -> Self {
+        let (trajectory, carrying) = path.motion();
+        Whole {
+            arm: path.arm,
+            trajectory,
+            carrying,
+        }
+    }
+
+    /// The motion restricted to `[a, b]`, from t = 0; past its end an arm
+    /// stands where it stopped.
+    fn cut(&self, a: f64, b: f64) -> Cut {
+        let t = &self.trajectory;
+        let trajectory = if b > t.end_time() {
+            let held = t.then(&JointTrajectory::hold(t.end(), b - t.end_time()));
+            window(&held, a, b).shifted(-a)
         } else {
-            t
+            window(t, a, b).shifted(-a)
         };
         Cut {
-            trajectory: window(&t, a, b).shifted(-a),
-            carrying: c
+            arm: self.arm,
+            trajectory,
+            carrying: self
+                .carrying
                 .iter()
                 .filter(|(x, y)| *y >= a && *x <= b)
                 .map(|(x, y)| (x - a, y - a))
                 .collect(),
         }
     }
+}
 
-    fn view<'a>(&'a self, cell: &'a Cell, arm: usize) -> ArmMotion<'a> {
+/// A path's motion restricted to an interval, from t = 0.
+struct Cut {
+    arm: usize,
+    trajectory: JointTrajectory,
+    carrying: Vec<(f64, f64)>,
+}
+
+impl Cut {
+    fn view<'a>(&'a self, cell: &'a Cell) -> ArmMotion<'a> {
         ArmMotion {
-            arm: &cell.arms[arm],
+            arm: &cell.arms[self.arm],
             trajectory: &self.trajectory,
             carrying: &self.carrying,
             piece: cell.carried_piece(),
@@ -188,15 +217,10 @@ impl Cut {
     }
 }
 
-/// Whether `paths` are clear on `[a, b]`.
-fn clear_on(cell: &Cell, paths: [&ArmPath; 2], a: f64, b: f64) -> bool {
-    let (x, y) = (Cut::new(paths[0], a, b), Cut::new(paths[1], a, b));
-    check_pair(
-        cell,
-        &x.view(cell, paths[0].arm),
-        &y.view(cell, paths[1].arm),
-    )
-    .is_clear()
+/// The pair check of `motions` (in pair order) on `[a, b]`, from t = 0 at `a`.
+fn check_on(cell: &Cell, motions: [&Whole; 2], a: f64, b: f64) -> PairReport {
+    let (x, y) = (motions[0].cut(a, b), motions[1].cut(a, b));
+    check_pair(cell, &x.view(cell), &y.view(cell))
 }
 
 /// A delay that clears a conflict: arm `k`'s segment `segment` and every later one `delay_s` later.
@@ -208,55 +232,71 @@ struct Choice {
     makespan_s: f64,
 }
 
-/// The best delay for the conflict at `t` (see the module doc), if any.
+/// The best delay for the conflict at `t` (see the module doc), if any; no
+/// pause starts before `from` (what earlier resolutions fixed).
 fn resolve(
     cell: &Cell,
     paths: &[ArmPath; 2],
+    from: f64,
     t: f64,
     opts: &CoordinationOptions,
 ) -> Option<Choice> {
+    let wholes = [Whole::new(&paths[0]), Whole::new(&paths[1])];
     let mut best: Option<Choice> = None;
     for k in 0..2 {
-        let At::Moving(i) = paths[k].at(t) else {
-            continue;
+        // The arm's segment at `t` (moving in it or holding before it); a
+        // pause must come before `t` to change where the arm is then.
+        let i = match paths[k].at(t) {
+            At::Moving(i) | At::Holding(i) => i,
+            At::Done => continue,
         };
         let o = 1 - k;
-        let from = paths[k].starts[i];
         let other_until = paths[o].busy_until(t);
-        let clear = |d: f64| {
-            let p = paths[k].delayed(i, d);
-            // The other arm done: clear for the rest of this arm's path.
-            let until = if other_until.is_finite() {
-                p.end_of(i).max(other_until)
-            } else {
-                p.end_s()
+        // Pause points: the start of segment i and of the earlier ones not
+        // fixed yet, latest first (an earlier pause lets the other arm pass
+        // where this one would stand).
+        let pauses = (0..=i)
+            .rev()
+            .filter(|&j| paths[k].starts[j] <= t)
+            .take_while(|&j| paths[k].starts[j] >= from - 1e-9);
+        for j in pauses {
+            let pause = paths[k].starts[j];
+            let scan = |d: f64| {
+                let p = paths[k].delayed(j, d);
+                // The other arm done: clear for the rest of this arm's path.
+                let until = if other_until.is_finite() {
+                    p.end_of(i).max(other_until)
+                } else {
+                    p.end_s()
+                };
+                let delayed = Whole::new(&p);
+                let report = check_on(cell, ordered(k, &delayed, &wholes[o]), pause, until);
+                Scan::of(&report, 0.0, d)
             };
-            clear_on(cell, ordered(k, &p, &paths[o]), from, until)
-        };
-        let makespan = |d: f64| (paths[k].end_s() + d).max(paths[o].end_s());
-        // After the other arm has finished, a longer wait changes nothing.
-        let mut limit = paths[o].end_s() - from + opts.coarse_s;
-        if let Some(b) = best {
-            limit = limit.min(b.makespan_s - paths[k].end_s());
-        }
-        let Some(found) = smallest_clear(limit, opts, clear) else {
-            continue;
-        };
-        let makespan_s = makespan(found);
-        if best.is_none_or(|b| makespan_s < b.makespan_s - 1e-9) {
-            best = Some(Choice {
-                k,
-                segment: i,
-                delay_s: found,
-                makespan_s,
-            });
+            // After the other arm has finished, a longer wait changes nothing.
+            let mut limit = paths[o].end_s() - pause + opts.coarse_s;
+            if let Some(b) = best {
+                limit = limit.min(b.makespan_s - paths[k].end_s() - 1e-9);
+            }
+            let Some(found) = smallest_clear(limit, opts, scan) else {
+                continue;
+            };
+            let makespan_s = (paths[k].end_s() + found).max(paths[o].end_s());
+            if best.is_none_or(|b| makespan_s < b.makespan_s - 1e-9) {
+                best = Some(Choice {
+                    k,
+                    segment: j,
+                    delay_s: found,
+                    makespan_s,
+                });
+            }
         }
     }
     best
 }
 
 /// `p` as arm `k` and `other` as the other, in pair order.
-fn ordered<'p, 'a>(k: usize, p: &'p ArmPath<'a>, other: &'p ArmPath<'a>) -> [&'p ArmPath<'a>; 2] {
+fn ordered<'p>(k: usize, p: &'p Whole, other: &'p Whole) -> [&'p Whole; 2] {
     if k == 0 {
         [p, other]
     } else {
@@ -268,10 +308,10 @@ fn ordered<'p, 'a>(k: usize, p: &'p ArmPath<'a>, other: &'p ArmPath<'a>) -> [&'p
 fn first_collision(cell: &Cell, paths: &[ArmPath; 2], from: f64) -> Option<PredictedCollision> {
     let end = paths[0].end_s().max(paths[1].end_s());
     let (x, y) = (
-        Cut::new(&paths[0], from, end),
-        Cut::new(&paths[1], from, end),
+        Whole::new(&paths[0]).cut(from, end),
+        Whole::new(&paths[1]).cut(from, end),
     );
-    let (a, b) = (x.view(cell, paths[0].arm), y.view(cell, paths[1].arm));
+    let (a, b) = (x.view(cell), y.view(cell));
     let first = check_pair(cell, &a, &b).collision?;
     let deep = deepest(cell, &a, &b, &first);
     let t = from + first.time;
@@ -305,12 +345,12 @@ pub fn schedule<'a>(
     ];
     let mut conflicts = Vec::new();
     let mut from = 0.0;
-    let bound = paths[0].segments.len() + paths[1].segments.len() + 1;
+    let bound = 2 * (paths[0].segments.len() + paths[1].segments.len()) + 1;
     for _ in 0..bound {
         let Some(c) = first_collision(cell, &paths, from) else {
             return Some((paths, conflicts));
         };
-        let choice = resolve(cell, &paths, c.time_s, opts)?;
+        let choice = resolve(cell, &paths, from, c.time_s, opts)?;
         let k = choice.k;
         let pause_s = paths[k].starts[choice.segment];
         paths[k] = paths[k].delayed(choice.segment, choice.delay_s);
@@ -325,6 +365,21 @@ pub fn schedule<'a>(
         ));
     }
     None
+}
+
+/// The asynchronous limit of `rounds`: the longer arm's own total (each arm
+/// its segments back to back, never waiting), s.
+pub fn interference_free_s(rounds: &RoundPlan) -> f64 {
+    (0..2)
+        .map(|j| {
+            rounds
+                .rounds
+                .iter()
+                .flat_map(|pair| &pair[j].segments)
+                .map(|s| s.trajectory.duration())
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
 }
 
 /// The asynchronous plan of `rounds` (see the module doc).
@@ -361,5 +416,47 @@ pub fn asynchronous(
         Ok(plan) => Ok(plan),
         Err(e @ crate::error::GmpError::PlanHitsPiece { .. }) => in_rounds(e.to_string()),
         Err(e) => Err(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::{colliding_rounds, committed_cell};
+    use crate::planner::simple::SimplePlanner;
+
+    /// The benchmarks' sequences, which collide in rounds, run without
+    /// rounds: every conflict is resolved by a delay, the plan is verified, and its makespan lies between the arms' own totals and the
+    /// coordinated plan's.
+    #[test]
+    fn colliding_sequences_are_resolved_by_delays_between_the_limit_and_rounds() {
+        let cell = committed_cell().unwrap();
+        let planner = SimplePlanner::new(&cell);
+        let opts = CoordinationOptions::default();
+        for pieces in [4, 8] {
+            let rounds = colliding_rounds(&cell, pieces).unwrap();
+            let (paths, conflicts) = schedule(&cell, &rounds, &opts).expect("scheduled");
+            assert!(!conflicts.is_empty(), "{pieces}: the rounds collide");
+            let limit = interference_free_s(&rounds);
+            let plan = asynchronous(&cell, &planner, &rounds, &opts).unwrap();
+            assert!(
+                plan.resolutions
+                    .iter()
+                    .flatten()
+                    .all(|r| matches!(r, Resolution::Delay { .. })),
+                "{pieces}: {:?}",
+                plan.resolutions
+            );
+            let end = paths[0].end_s().max(paths[1].end_s());
+            assert!((plan.makespan_s() - end).abs() < 1e-6, "{pieces}: {end}");
+            let rounds_s = coordinated(&cell, &planner, &rounds, &opts)
+                .unwrap()
+                .makespan_s();
+            assert!(
+                limit - 1e-9 <= plan.makespan_s() && plan.makespan_s() <= rounds_s + 0.1,
+                "{pieces}: {limit} <= {} <= {rounds_s}",
+                plan.makespan_s()
+            );
+        }
     }
 }

@@ -27,6 +27,7 @@ use crate::strategy::Strategy;
 use crate::verify::{check_pair, PredictedCollision};
 use tma_cell::trajectory::JointTrajectory;
 use tma_cell::trajectory_pair::ArmMotion;
+use tma_cell::trajectory_pair::PairReport;
 use tma_cell::Cell;
 
 /// Delay grids.
@@ -88,27 +89,54 @@ fn rest_points(m: &RoundMotion, before: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The smallest delay up to `limit` that `clear` accepts: the first clear one
-/// on the coarse grid, refined on the fine grid below it (the first clear
-/// fine delay), or `None`.
+/// What the pair check says of one candidate delay.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scan {
+    /// The pair is clear.
+    Clear,
+    /// It collides; a longer delay may clear it.
+    Blocked,
+    /// It collides before the delayed arm moves again (while it stands at
+    /// its pause point, or earlier): every longer delay collides there too.
+    Hopeless,
+}
+
+impl Scan {
+    /// The verdict of `report`, a check of a pair in which one arm stands
+    /// still from `pause` for `delay` (times on the check's clock).
+    pub fn of(report: &PairReport, pause: f64, delay: f64) -> Scan {
+        match &report.collision {
+            None => Scan::Clear,
+            Some(c) if c.time < pause + delay - 1e-9 => Scan::Hopeless,
+            Some(_) => Scan::Blocked,
+        }
+    }
+}
+
+/// The smallest delay up to `limit` that `scan` finds clear: the first clear
+/// one on the coarse grid, refined on the fine grid below it (the first clear
+/// fine delay), or `None` (also as soon as a delay is [`Scan::Hopeless`]).
 pub fn smallest_clear(
     limit: f64,
     opts: &CoordinationOptions,
-    mut clear: impl FnMut(f64) -> bool,
+    mut scan: impl FnMut(f64) -> Scan,
 ) -> Option<f64> {
     let mut d = opts.coarse_s;
     while d <= limit + 1e-9 {
-        if clear(d) {
-            let mut f = (d - opts.coarse_s).max(0.0) + opts.fine_s;
-            while f < d - 1e-9 {
-                if clear(f) {
-                    return Some(f);
+        match scan(d) {
+            Scan::Clear => {
+                let mut f = (d - opts.coarse_s).max(0.0) + opts.fine_s;
+                while f < d - 1e-9 {
+                    if scan(f) == Scan::Clear {
+                        return Some(f);
+                    }
+                    f += opts.fine_s;
                 }
-                f += opts.fine_s;
+                return Some(d);
             }
-            return Some(d);
+            Scan::Hopeless => return None,
+            Scan::Blocked => d += opts.coarse_s,
         }
-        d += opts.coarse_s;
     }
     None
 }
@@ -133,7 +161,7 @@ pub fn find_delay(
                 carrying: &c,
                 piece,
             };
-            check_pair(cell, &other, &view).is_clear()
+            Scan::of(&check_pair(cell, &other, &view), p, d)
         };
         // After the other arm has finished, a longer pause changes nothing.
         let max_delay = o.duration() + opts.coarse_s;
