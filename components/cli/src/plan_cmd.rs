@@ -72,14 +72,16 @@ pub struct Args {
     /// bilp, r-bilp, cr-bilp, bseq, wseq or rseq
     #[arg(long, value_parser = parse_algorithm)]
     algorithm: Algorithm,
-    /// total (the paper's) or makespan (round-synchronised)
+    /// total (the paper's), makespan (round-synchronised) or async (the
+    /// longer arm's own total)
     #[arg(long, default_value = "total", value_parser = parse_objective)]
     objective: Objective,
     /// The balance constraint: auto (⌈p/K⌉ per arm, dropped when reachability
     /// forbids it), tightest, off (no cap) or strict
     #[arg(long, default_value = "auto", value_parser = parse_balance)]
     balance: BalanceRule,
-    /// Also plan the execution: sequential, hybrid, parallel or coordinated
+    /// Also plan the execution: sequential, hybrid, parallel, coordinated or
+    /// async
     #[arg(long)]
     strategy: Option<Strategy>,
     /// The hybrid strategy's safe-point search: linear, binary or exponential

@@ -16,7 +16,12 @@
 //! collision-free sequence exists in this space; then, or when the
 //! iteration or wall-time guard is spent with none found, return the first
 //! (R-BILP) sequence flagged as colliding (at a guard with one found, the
-//! best found). The loop runs on the position-indexed MILP (rounds are what
+//! best found). With the async objective an oracle may answer that a
+//! colliding sequence runs with delays ([`CollisionVerdict::Delayed`]): it
+//! is cut alone (its round conflicts do not make others wait as long), the
+//! shortest of those bounds the solves like a free one (no candidate's
+//! makespan is below its objective), and it is the answer where no free
+//! sequence is shorter. The loop runs on the position-indexed MILP (rounds are what
 //! conflicts are about), for the total and the makespan objective. The oracle's interface is in `oracle.rs`; the
 //! options, the [`Plan`] and the MILP (`SequenceModel`) in `planner.rs`.
 
@@ -25,7 +30,7 @@ use crate::error::PlanError;
 use crate::incumbent::repair;
 use crate::oracle::{Collision, CollisionOracle, CollisionVerdict};
 use crate::planner::{ms, wrap, Algorithm, Options, Plan, SequenceModel, Timings};
-use crate::problem::{Metric, Problem};
+use crate::problem::{Metric, Objective, Problem};
 use crate::sequence::objective_value;
 use crate::sequence::Sequence;
 use crate::space::Space;
@@ -63,10 +68,18 @@ impl Learnt {
                 cut_this = true;
             }
         }
-        if !cut_this {
-            self.model.exclude(orders)?;
-            self.excluded.push(orders.to_vec());
+        if cut_this {
+            self.collisions.extend(found);
+            Ok(())
+        } else {
+            self.exclude(orders, found)
         }
+    }
+
+    /// Cuts `orders` alone (its collisions recorded).
+    fn exclude(&mut self, orders: &[Vec<usize>], found: Vec<Collision>) -> Result<(), PlanError> {
+        self.model.exclude(orders)?;
+        self.excluded.push(orders.to_vec());
         self.collisions.extend(found);
         Ok(())
     }
@@ -113,11 +126,16 @@ pub fn crbilp(
     let mut iteration_ms = Vec::new();
     let mut iterations = 0;
     let mut learn_ms = 0.0;
+    // A colliding sequence the async strategy executes with delays: the
+    // shortest one and its makespan (async objective only).
+    let by_makespan = o.objective == Objective::Async;
+    let mut delayed: Option<(f64, Vec<Vec<usize>>)> = None;
     // One oracle call: true when free; a collision is learnt.
     let mut check = |orders: &[Vec<usize>],
                      learnt: &mut Learnt,
                      timings: &mut Timings,
-                     iterations: &mut usize|
+                     iterations: &mut usize,
+                     delayed: &mut Option<(f64, Vec<Vec<usize>>)>|
      -> Result<bool, PlanError> {
         *iterations += 1;
         let seq = Sequence::from_orders(problem, orders.to_vec());
@@ -129,6 +147,24 @@ pub fn crbilp(
             CollisionVerdict::Collision(found) => {
                 let t = Instant::now();
                 learnt.learn(problem, orders, found)?;
+                timings.sequence_ms += ms(t);
+                Ok(false)
+            }
+            CollisionVerdict::Delayed {
+                collisions,
+                makespan_s,
+            } => {
+                let t = Instant::now();
+                if by_makespan {
+                    // Its round conflicts do not make other sequences wait
+                    // as long: only this one is cut.
+                    if delayed.as_ref().is_none_or(|(c, _)| makespan_s < *c) {
+                        *delayed = Some((makespan_s, orders.to_vec()));
+                    }
+                    learnt.exclude(orders, collisions)?;
+                } else {
+                    learnt.learn(problem, orders, collisions)?;
+                }
                 timings.sequence_ms += ms(t);
                 Ok(false)
             }
@@ -146,14 +182,25 @@ pub fn crbilp(
     let mut proven = false;
     while iterations < max_iterations && (iterations == 0 || start.elapsed() < wall) {
         let t = Instant::now();
-        let solved = match &best {
+        // Below the best free sequence and the shortest delayed one.
+        let bound = [&best, &delayed]
+            .into_iter()
+            .flatten()
+            .map(|(c, _)| *c)
+            .reduce(f64::min);
+        let solved = match bound {
             None => learnt.model.solve()?,
-            Some((c, _)) => {
+            Some(c) => {
                 let cutoff = c - 1e-9 * (1.0 + c.abs());
-                learnt
-                    .model
-                    .solve_below(cutoff)?
-                    .filter(|x| value(x) < cutoff)
+                // HiGHS may answer a bounded solve with the last solve's
+                // solution, which is not below the bound: cut it and ask
+                // again (only "nothing below" proves the bound optimal).
+                loop {
+                    match learnt.model.solve_below(cutoff)? {
+                        Some(x) if value(&x) >= cutoff => learnt.exclude(&x, Vec::new())?,
+                        other => break other,
+                    }
+                }
             }
         };
         let solve_ms = ms(t);
@@ -163,11 +210,17 @@ pub fn crbilp(
             proven = true;
             break;
         };
-        let optimal = best.is_none();
+        let optimal = bound.is_none();
         first.get_or_insert(orders.clone());
         // Never a sequence checked before: a collision is cut, and a free
         // one is the bound every later solve stays below.
-        if check(&orders, &mut learnt, &mut timings, &mut iterations)? {
+        if check(
+            &orders,
+            &mut learnt,
+            &mut timings,
+            &mut iterations,
+            &mut delayed,
+        )? {
             best = Some((value(&orders), orders));
             if optimal {
                 proven = true;
@@ -191,7 +244,13 @@ pub fn crbilp(
             );
             learn_ms += ms(t);
             let Some(near) = near else { break };
-            if check(&near, &mut learnt, &mut timings, &mut iterations)? {
+            if check(
+                &near,
+                &mut learnt,
+                &mut timings,
+                &mut iterations,
+                &mut delayed,
+            )? {
                 let v = value(&near);
                 if best.as_ref().is_none_or(|(c, _)| v < *c) {
                     best = Some((v, near));
@@ -201,11 +260,15 @@ pub fn crbilp(
             from = near;
         }
     }
-    let exhausted = proven && best.is_none();
-    // At a guard, the best collision-free sequence found (not proven best).
-    let answer = best.map(|(_, x)| x);
+    let exhausted = proven && best.is_none() && delayed.is_none();
+    // At a guard, the best collision-free sequence found (not proven best);
+    // a delayed one where it is shorter.
+    let (free, answer) = match (best, delayed) {
+        (Some(b), Some(d)) if d.0 < b.0 => (false, Some(d.1)),
+        (Some(b), _) => (true, Some(b.1)),
+        (None, d) => (false, d.map(|(_, x)| x)),
+    };
     timings.sequence_ms += learn_ms;
-    let free = answer.is_some();
     let orders = answer.or(first).ok_or(PlanError::Infeasible)?;
     let mut plan = wrap(problem, Algorithm::CrBilp, metric, o, &space, orders);
     (plan.iterations, plan.timings) = (iterations, timings);

@@ -33,7 +33,10 @@ pub fn plan(
         result.timings.collision_check_ms = ms(t);
         match verdict {
             CollisionVerdict::Free => result.collision_free = Some(true),
-            CollisionVerdict::Collision(found) => {
+            CollisionVerdict::Collision(found)
+            | CollisionVerdict::Delayed {
+                collisions: found, ..
+            } => {
                 result.collision_free = Some(false);
                 result.collisions.extend(found);
             }

@@ -83,6 +83,17 @@ pub enum CollisionVerdict {
     Free,
     /// Every round's first collision, rounds in order (at least one).
     Collision(Vec<Collision>),
+    /// Executable as is, but not at its own arms' pace: the asynchronous
+    /// strategy delays an arm for its collisions. CR-BILP with the async
+    /// objective keeps the shortest such sequence and stops once no
+    /// candidate left can beat it (a candidate's objective is its makespan
+    /// with no wait); the collisions are learnt like [`Self::Collision`]'s.
+    Delayed {
+        /// Every round's first collision, rounds in order (at least one).
+        collisions: Vec<Collision>,
+        /// The makespan with the delays, s.
+        makespan_s: f64,
+    },
     /// No verdict (e.g. the GMP did not answer in time): CR-BILP stops with
     /// [`PlanError::Oracle`](crate::error::PlanError::Oracle) rather than guess.
     Unavailable {

@@ -1,6 +1,7 @@
 //! Property tests: the MILPs against exhaustive enumeration on random tasks
 //! (p ≤ 6, 2–4 arms, random reachability including one-arm pieces), and
-//! CR-BILP against the best collision-free enumerated sequence.
+//! CR-BILP against the best collision-free enumerated sequence (and, with the
+//! async objective, the least delayed one).
 //! Sized for CI (2 cores, debug with opt-level 1).
 
 use crate::enumerate::{extremes, for_each_sequence, DEFAULT_LIMIT};
@@ -397,5 +398,62 @@ fn routing_crbilp_skips_exactly_the_forbidden_sequences() {
                 assert_eq!(plan.iterations, all.len(), "case {case}");
             }
         }
+    }
+}
+
+/// CR-BILP with the async objective and an oracle that delays some
+/// sequences (executed makespan = objective × a factor of 1.0–1.3 drawn from
+/// the orders; factor 1: free) returns the enumerated sequence of the least
+/// executed makespan, checks no sequence twice, and says whether it is free.
+#[test]
+fn async_crbilp_returns_the_least_delayed_makespan() {
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    for case in 0..40 {
+        let p = rng.gen_range(2..=6usize);
+        let pb = random_problem(&mut rng, 2, p);
+        let ctx = format!("p={p} case={case}");
+        let factor = |o: &[Vec<usize>]| {
+            let h = o
+                .iter()
+                .flatten()
+                .enumerate()
+                .fold(case as u64 + 7, |h, (i, &x)| {
+                    h.wrapping_mul(31).wrapping_add(((i + 1) * (x + 3)) as u64)
+                });
+            1.0 + 0.1 * (h % 4) as f64
+        };
+        let all = ranked(&pb, Objective::Async);
+        let executed =
+            |o: &[Vec<usize>]| objective_value(&pb, Metric::Time, Objective::Async, o) * factor(o);
+        let best = all
+            .iter()
+            .map(|(_, o)| executed(o))
+            .fold(f64::INFINITY, f64::min);
+        let mut checked = HashSet::new();
+        let mut oracle = |s: &Sequence| {
+            assert!(checked.insert(s.orders.clone()), "{ctx}: checked twice");
+            if factor(&s.orders) == 1.0 {
+                return CollisionVerdict::Free;
+            }
+            let CollisionVerdict::Collision(collisions) = collision() else {
+                unreachable!()
+            };
+            CollisionVerdict::Delayed {
+                collisions,
+                makespan_s: executed(&s.orders),
+            }
+        };
+        let options = Options {
+            objective: Objective::Async,
+            ..Options::default()
+        };
+        let plan = crbilp(&pb, &options, &mut oracle).unwrap_or_else(|e| panic!("{ctx}: {e}"));
+        let got = executed(&plan.sequence.orders);
+        assert!(close(got, best), "{ctx}: {got} vs the least {best}");
+        assert_eq!(
+            plan.collision_free,
+            Some(factor(&plan.sequence.orders) == 1.0),
+            "{ctx}"
+        );
     }
 }

@@ -217,7 +217,9 @@ pub fn execution(
 
 /// Every strategy's execution of `plan` (`ask` made it). CR-BILP verifies
 /// its candidates under the strategy that executes them, so under the
-/// sequential strategy (the arms never meet) it plans again for it.
+/// sequential strategy (the arms never meet) and the asynchronous one (no
+/// rounds: a sequence is free when its delays cost next to nothing) it
+/// plans again for it.
 fn execute_all(
     session: &Session,
     ask: &Ask,
@@ -231,13 +233,14 @@ fn execute_all(
     strategies
         .iter()
         .map(|&strategy| {
-            let own = (ask.algorithm == Algorithm::CrBilp && strategy == Strategy::Sequential)
-                .then(|| {
-                    session.plan_for(&Ask {
-                        under: Some((strategy, opts)),
-                        ..ask.clone()
-                    })
-                });
+            let own = (ask.algorithm == Algorithm::CrBilp
+                && matches!(strategy, Strategy::Sequential | Strategy::Async))
+            .then(|| {
+                session.plan_for(&Ask {
+                    under: Some((strategy, opts)),
+                    ..ask.clone()
+                })
+            });
             let plan = match &own {
                 Some(Ok(p)) => p,
                 Some(Err(e)) => return execution(strategy, Err(anyhow::anyhow!("{e:#}")), None),

@@ -200,10 +200,14 @@ impl CollisionOracle for SequenceOracle<'_> {
         match self.verdict(seq) {
             Ok(v) => {
                 self.verdicts.push(v.clone());
-                if v.conflicts.is_empty() {
-                    CollisionVerdict::Free
-                } else {
-                    CollisionVerdict::Collision(v.conflicts.into_iter().map(tp_collision).collect())
+                let collisions = || v.conflicts.iter().cloned().map(tp_collision).collect();
+                match v.delayed_makespan_s {
+                    _ if v.conflicts.is_empty() => CollisionVerdict::Free,
+                    Some(makespan_s) => CollisionVerdict::Delayed {
+                        collisions: collisions(),
+                        makespan_s,
+                    },
+                    None => CollisionVerdict::Collision(collisions()),
                 }
             }
             Err(e) => CollisionVerdict::Unavailable {

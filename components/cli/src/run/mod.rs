@@ -55,13 +55,13 @@ pub struct Args {
     /// bilp, r-bilp, cr-bilp, bseq, wseq or rseq
     #[arg(long, default_value = "cr-bilp")]
     algorithm: String,
-    /// sequential, hybrid, parallel or coordinated
+    /// sequential, hybrid, parallel, coordinated or async
     #[arg(long, default_value = "coordinated")]
     strategy: String,
     /// The hybrid strategy's safe-point search: binary, linear or exponential
     #[arg(long, default_value = "binary")]
     safe_point: String,
-    /// default, time, distance or makespan
+    /// default, time, distance, makespan or async
     #[arg(long, default_value = "default")]
     objective: String,
     /// The task planner's balance constraint: auto (⌈p/K⌉ per arm, dropped when

@@ -314,6 +314,7 @@ mod tests {
         let checked = Checked {
             conflicts: vec![conflict(1, -0.03, vec![placed]), conflict(3, 0.01, vec![])],
             closest_m: 0.3,
+            delayed_makespan_s: None,
         };
         let fb = feedback(7, 3, &Ok(checked), 1.5);
         assert_eq!((fb.request_id, fb.iteration, fb.round), (7, 3, 1));
@@ -352,6 +353,7 @@ mod tests {
         let free = Checked {
             conflicts: vec![],
             closest_m: 0.2,
+            delayed_makespan_s: None,
         };
         let fb = feedback(7, 4, &Ok(free), 1.0);
         assert!(fb.collision_free && fb.round == -1 && fb.min_distance_m == 0.2);

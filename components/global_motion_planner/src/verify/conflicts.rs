@@ -35,7 +35,8 @@ use crate::plan::motion::Motion;
 use crate::plan::rounds::{plan_rounds, PlannedSegment, RoundMotion, RoundPlan};
 use crate::plan::table::TablePlan;
 use crate::planner::{ArmPlanner, Goal};
-use crate::strategy::plan_sequence::{plan_sequence, StrategyOptions};
+use crate::strategy::asynchronous::interference_free_s;
+use crate::strategy::plan_sequence::{plan_sequence, plan_strategy, StrategyOptions};
 use crate::strategy::Strategy;
 use crate::task::{PieceId, TaskSequence};
 use crate::verify::{check_round, PredictedCollision};
@@ -102,6 +103,9 @@ pub struct Checked {
     pub conflicts: Vec<Conflict>,
     /// Closest approach over the clear rounds, m (as [`super::Verdict::Free`]).
     pub closest_m: f64,
+    /// Checked for the asynchronous strategy and not free: the makespan of
+    /// its plan with the delays, s.
+    pub delayed_makespan_s: Option<f64>,
 }
 
 impl Checked {
@@ -153,6 +157,7 @@ pub fn check_sequence(cell: &Cell, plan: &RoundPlan, planner: &dyn ArmPlanner) -
     Ok(Checked {
         conflicts,
         closest_m: closest,
+        delayed_makespan_s: None,
     })
 }
 
@@ -161,12 +166,22 @@ pub fn check_task(cell: &Cell, seq: &TaskSequence, planner: &dyn ArmPlanner) -> 
     check_sequence(cell, &plan_rounds(cell, seq, planner)?, planner)
 }
 
+/// How much longer than its arms' own totals an asynchronous plan may be and
+/// still count as free for CR-BILP (delays that cost at most this fraction).
+pub const ASYNC_FREE_SLACK: f64 = 0.01;
+
 /// CR-BILP's check of `seq` for the strategy it will be executed by. The
 /// simultaneous strategies move both arms in each round: [`check_task`].
 /// Under the sequential strategy the arms never move together (the paper:
 /// CR-BILP's and R-BILP's sequences are then the same), so the check is the
 /// sequential plan itself: free when it plans and verifies (the waiting arm
-/// parked where it is in the way), an error when it cannot.
+/// parked where it is in the way), an error when it cannot. Under the
+/// asynchronous strategy rounds do not exist, so a sequence is free when its
+/// asynchronous plan is at most [`ASYNC_FREE_SLACK`] longer than the longer
+/// arm's own total (its delays cost next to nothing); otherwise its round
+/// conflicts are what CR-BILP learns (the arms' motions of one round run at
+/// about the same time), with the delayed plan's makespan, and a sequence
+/// without any is free (nothing to cut).
 pub fn check_task_under(
     cell: &Cell,
     seq: &TaskSequence,
@@ -174,14 +189,38 @@ pub fn check_task_under(
     strategy: Strategy,
     opts: &StrategyOptions,
 ) -> Result<Checked> {
-    if strategy != Strategy::Sequential {
-        return check_task(cell, seq, planner);
+    match strategy {
+        Strategy::Sequential => {
+            let planned = plan_sequence(cell, planner, seq, strategy, opts)?;
+            Ok(Checked {
+                conflicts: Vec::new(),
+                closest_m: planned.plan.check.closest_m,
+                delayed_makespan_s: None,
+            })
+        }
+        Strategy::Async => {
+            let rounds = plan_rounds(cell, seq, planner)?;
+            let plan = plan_strategy(cell, planner, &rounds, strategy, opts)?;
+            let free = Checked {
+                conflicts: Vec::new(),
+                closest_m: plan.check.closest_m,
+                delayed_makespan_s: None,
+            };
+            if plan.makespan_s() <= interference_free_s(&rounds) * (1.0 + ASYNC_FREE_SLACK) {
+                return Ok(free);
+            }
+            let checked = check_sequence(cell, &rounds, planner)?;
+            Ok(if checked.conflicts.is_empty() {
+                free
+            } else {
+                Checked {
+                    delayed_makespan_s: Some(plan.makespan_s()),
+                    ..checked
+                }
+            })
+        }
+        _ => check_task(cell, seq, planner),
     }
-    let planned = plan_sequence(cell, planner, seq, strategy, opts)?;
-    Ok(Checked {
-        conflicts: Vec::new(),
-        closest_m: planned.plan.check.closest_m,
-    })
 }
 
 /// The cell with its piece margin widened by [`CONTEXT_SLACK_M`].
