@@ -5,6 +5,10 @@
 //!   on the fallback, which the hybrid strategy plans collision-free (plan
 //!   only); then, with no bridge running, an executed task fails naming the
 //!   silent `ARM_STATUS` channel.
+//! * TP + GMP + both MPs, CR-BILP with the async objective for the async
+//!   strategy (plan only): the GMP reports colliding candidates with their
+//!   delayed makespan, and the answer — the shortest of those — has the
+//!   makespan CR-BILP finds in process with the same planners.
 //! * The whole chain with the MuJoCo sim bridge: R-BILP + hybrid executed,
 //!   every piece placed, no arm–arm contact in `CELL_STATE`.
 
@@ -161,6 +165,67 @@ fn cr_bilp_iterates_with_the_gmp_to_a_collision_free_sequence() {
     );
     assert!(began.elapsed() < Duration::from_secs(15));
     assert!(procs.is_running("gmp"), "{}", procs.stderr_of("gmp"));
+}
+
+/// A seed (balance off) whose async-objective candidates all collide in
+/// rounds and whose best answer is a delayed one (found in process).
+const DELAYED_SEED: u64 = 11;
+
+#[test]
+fn async_cr_bilp_over_the_bus_agrees_with_in_process() {
+    use std::sync::Arc;
+    use tma_cli::pipeline::{run, PipelineOptions};
+    let url = unique_url();
+    let bus = Recorder::start(&url);
+    let mut procs = Processes::new("gmp_async_cr_bilp", &url);
+    planners(&mut procs, &bus, &[]);
+    let mut request = task(
+        4,
+        tma::TaskRequest::ALGORITHM_CR_BILP,
+        true,
+        DELAYED_SEED,
+        tma::TaskRequest::BALANCE_OFF,
+    );
+    request.strategy = tma::TaskRequest::STRATEGY_ASYNC;
+    request.objective = tma::TaskRequest::OBJECTIVE_ASYNC;
+    bus.publish(channels::TASK_REQUEST, &request);
+    let done = outcome(&bus, &procs, 4, Duration::from_secs(60));
+    assert_eq!(done.state, tma::TaskStatus::STATE_DONE, "{}", done.error);
+    let feedback = feedback_of(&bus, 4);
+    assert!(
+        feedback.iter().any(|f| f.delayed_makespan_s > 0.0),
+        "{feedback:?}"
+    );
+    assert_eq!(
+        final_sequence(&bus, 4).kind,
+        tma::Sequence::KIND_FINAL_COLLIDING
+    );
+    let json: serde_json::Value = serde_json::from_str(&done.result_json).expect("result JSON");
+    let bus_s = json["planned_makespan_s"]
+        .as_f64()
+        .expect("planned makespan");
+    let shortest = feedback
+        .iter()
+        .map(|f| f.delayed_makespan_s)
+        .filter(|m| *m > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    assert!((bus_s - shortest).abs() < 1e-6, "{bus_s} vs {shortest}");
+
+    let cell = Arc::new(tma_cell::Cell::load(MODELS).expect("cell"));
+    let scenario = tma_cell::scenario::Scenario::random(&cell, 4, DELAYED_SEED).expect("scenario");
+    let options = PipelineOptions {
+        algorithm: tma_task_planner::Algorithm::CrBilp,
+        objective: tma_task_planner::Objective::Async,
+        balance: tma_task_planner::BalanceRule::Off,
+        strategy: Some(tma_global_motion_planner::Strategy::Async),
+        ..PipelineOptions::default()
+    };
+    let report = run(cell, &scenario, &options).expect("in process");
+    let in_process = report.execution.expect("planned").makespan_s;
+    assert!(
+        (bus_s - in_process).abs() < 1e-6,
+        "bus {bus_s} s vs in process {in_process} s"
+    );
 }
 
 #[test]

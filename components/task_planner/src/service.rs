@@ -306,7 +306,9 @@ pub fn sequence_message(
 
 /// The GMP's feedback on one candidate as the oracle's verdict: every
 /// `conflicts` entry with its key, or (from a GMP that sends none) the first
-/// collision's fields without one, which CR-BILP cuts as its sequence only.
+/// collision's fields without one, which CR-BILP cuts as its sequence only;
+/// with a positive finite `delayed_makespan_s`, those collisions as
+/// [`CollisionVerdict::Delayed`].
 pub fn verdict_from_feedback(fb: &tma::SequenceFeedback) -> CollisionVerdict {
     if !fb.error.is_empty() {
         return CollisionVerdict::Unavailable {
@@ -316,16 +318,26 @@ pub fn verdict_from_feedback(fb: &tma::SequenceFeedback) -> CollisionVerdict {
     if fb.collision_free {
         return CollisionVerdict::Free;
     }
-    if !fb.conflicts.is_empty() {
-        return CollisionVerdict::Collision(fb.conflicts.iter().map(collision_of).collect());
+    let collisions = if fb.conflicts.is_empty() {
+        vec![Collision::unkeyed(
+            fb.round.max(0) as usize,
+            (fb.arm_a.clone(), fb.arm_b.clone()),
+            fb.time_s,
+            fb.min_distance_m,
+            (fb.link_a.clone(), fb.link_b.clone()),
+        )]
+    } else {
+        fb.conflicts.iter().map(collision_of).collect()
+    };
+    let m = fb.delayed_makespan_s;
+    if m.is_finite() && m > 0.0 {
+        CollisionVerdict::Delayed {
+            collisions,
+            makespan_s: m,
+        }
+    } else {
+        CollisionVerdict::Collision(collisions)
     }
-    CollisionVerdict::Collision(vec![Collision::unkeyed(
-        fb.round.max(0) as usize,
-        (fb.arm_a.clone(), fb.arm_b.clone()),
-        fb.time_s,
-        fb.min_distance_m,
-        (fb.link_a.clone(), fb.link_b.clone()),
-    )])
 }
 
 /// One `conflict_t` as a keyed collision. A piece id below 0 is "none"

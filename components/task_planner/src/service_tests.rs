@@ -207,6 +207,23 @@ fn feedback_becomes_a_verdict() {
         }
         v => panic!("{v:?}"),
     }
+    // Executable with delays under async: the same collisions, delayed; a
+    // makespan that is not a positive number is no delay.
+    fb.delayed_makespan_s = 61.5;
+    match verdict_from_feedback(&fb) {
+        CollisionVerdict::Delayed {
+            collisions,
+            makespan_s,
+        } => assert_eq!((collisions.len(), makespan_s), (1, 61.5)),
+        v => panic!("{v:?}"),
+    }
+    for bad in [f64::NAN, -1.0, f64::INFINITY] {
+        fb.delayed_makespan_s = bad;
+        assert!(matches!(
+            verdict_from_feedback(&fb),
+            CollisionVerdict::Collision(_)
+        ));
+    }
     fb.error = "no plan".into();
     assert!(matches!(
         verdict_from_feedback(&fb),

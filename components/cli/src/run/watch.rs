@@ -160,10 +160,17 @@ impl Watch {
             ));
         }
         self.final_sequence = Some(s.clone());
-        let colliding = if s.kind == Sequence::KIND_FINAL_COLLIDING {
-            " (limits reached: it collides)"
-        } else {
-            ""
+        // With the async objective a colliding answer is the shortest
+        // sequence the async strategy runs with delays, where there was one.
+        let delayed = (self.request.objective == TaskRequest::OBJECTIVE_ASYNC)
+            .then(|| self.verdicts.values().any(|f| f.delayed_makespan_s > 0.0))
+            .unwrap_or(false);
+        let colliding = match s.kind {
+            Sequence::KIND_FINAL_COLLIDING if delayed => {
+                " (it collides in rounds: the shortest with async delays)"
+            }
+            Sequence::KIND_FINAL_COLLIDING => " (limits reached: it collides)",
+            _ => "",
         };
         Some(format!(
             "final sequence {}{colliding}: estimated total {:.1} s, makespan {:.1} s",
@@ -184,8 +191,13 @@ impl Watch {
         } else if f.collision_free {
             format!("collision-free (min distance {:.3} m)", f.min_distance_m)
         } else {
+            let delayed = if f.delayed_makespan_s > 0.0 {
+                format!("; async with delays: {:.2} s", f.delayed_makespan_s)
+            } else {
+                String::new()
+            };
             format!(
-                "collision in round {} at {:.2} s: {} {} – {} {}",
+                "collision in round {} at {:.2} s: {} {} – {} {}{delayed}",
                 f.round, f.time_s, f.arm_a, f.link_a, f.arm_b, f.link_b
             )
         };

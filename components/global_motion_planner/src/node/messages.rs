@@ -96,8 +96,9 @@ impl From<&Conflict> for tma::Conflict {
 }
 
 /// The feedback on candidate `iteration` of `request_id`: the first
-/// conflict's collision (or the closest approach when there is none) and
-/// every conflict, or `error` when verification could not run.
+/// conflict's collision (or the closest approach when there is none), every
+/// conflict and the delayed makespan under async, or `error` when
+/// verification could not run.
 pub fn feedback(
     request_id: i64,
     iteration: i32,
@@ -124,6 +125,7 @@ pub fn feedback(
             tma::SequenceFeedback {
                 num_conflicts: conflicts.len() as i32,
                 conflicts,
+                delayed_makespan_s: c.delayed_makespan_s.unwrap_or(0.0),
                 ..first
             }
         }
@@ -316,7 +318,13 @@ mod tests {
             closest_m: 0.3,
             delayed_makespan_s: None,
         };
+        let delayed = Checked {
+            delayed_makespan_s: Some(48.5),
+            ..checked.clone()
+        };
+        assert_eq!(feedback(7, 3, &Ok(delayed), 1.5).delayed_makespan_s, 48.5);
         let fb = feedback(7, 3, &Ok(checked), 1.5);
+        assert_eq!(fb.delayed_makespan_s, 0.0, "not delayed");
         assert_eq!((fb.request_id, fb.iteration, fb.round), (7, 3, 1));
         assert!(!fb.collision_free && fb.error.is_empty());
         assert_eq!(
