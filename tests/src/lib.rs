@@ -8,6 +8,7 @@
 //! * [`Recorder`]: records every message on the URL in a background thread,
 //!   and waits for heartbeats or any message a test expects.
 //! * [`lcm_log`]: reads the log files `lcm-logger` writes.
+//! * [`cell_states`]: what `CELL_STATE` showed over a run.
 //! * [`cell_tasks`]: the GMP process tests' task requests and planner processes.
 //! * [`hw`]: what the hardware bridge's tests share (emulated gripper,
 //!   trajectories, the per-cycle jump check).
@@ -16,6 +17,7 @@
 //! * [`realtime`]: the lock that runs real-time tests one at a time.
 #![warn(missing_docs)]
 
+pub mod cell_states;
 pub mod cell_tasks;
 pub mod hw;
 pub mod lcm_log;

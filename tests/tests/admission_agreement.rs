@@ -21,8 +21,9 @@ use tma_lcmtypes::{channels, Message};
 use tma_sim_bridge::bridge::{self, BridgeOptions, SimBridge};
 use tma_task_planner::{Algorithm, Objective};
 
-/// Physics steps before the trajectory arrives (the bridge clock is then 0.5 s).
-const STEPS: usize = 250;
+/// The bridge clock when the trajectory arrives, s (stepped to, whatever
+/// the model's physics step).
+const ARRIVAL_S: f64 = 0.5;
 
 /// The sim bridge's verdict: `Ok` or the refusal text of its `ARM_STATUS`.
 fn sim_verdict(msg: &JointTrajectory) -> (Result<(), String>, Vec<f64>, i64) {
@@ -37,7 +38,7 @@ fn sim_verdict(msg: &JointTrajectory) -> (Result<(), String>, Vec<f64>, i64) {
             ..BridgeOptions::default()
         },
     );
-    for _ in 0..STEPS {
+    while b.time() < ARRIVAL_S - 1e-9 {
         b.step(0, &mut |_, _| {}).unwrap();
     }
     let mut measured = vec![0.0; 7];
@@ -179,13 +180,8 @@ fn both_bridges_admit_the_gmps_planned_trajectories() {
         let planned = session
             .execute(&plan, strategy, &strategy_options(SafePointSearch::Binary))
             .unwrap();
-        // The sim's clock is 0.5 s when the trajectory arrives: start 0.5 s later.
-        let d = Dispatch::new(
-            &planned.plan,
-            STEPS as f64 * 0.002 + 0.5,
-            Dwells::from_cell(&cell),
-            1,
-        );
+        // The trajectory arrives at ARRIVAL_S: start 0.5 s later.
+        let d = Dispatch::new(&planned.plan, ARRIVAL_S + 0.5, Dwells::from_cell(&cell), 1);
         let (_, msg) = d
             .trajectories()
             .into_iter()

@@ -24,8 +24,8 @@ const ARMS: [&str; 2] = ["left", "right"];
 const CRUISE: [f64; 7] = [0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
 /// From CRUISE to rest at the URDF's limits: max_j v_j / a_j, s.
 const BRAKE_S: f64 = 0.075;
-/// The longest gap between two `ARM_STATUS` (5 ms on average, 4 and 6 ms
-/// apart at the cell's 2 ms step), s.
+/// The longest gap between two `ARM_STATUS`, s: 5 ms at the cell's 5 ms
+/// physics step; 6 ms with a 2 ms step (alternately 4 and 6 ms apart).
 const STATUS_GAP_S: f64 = 0.006;
 /// "Still": no joint faster than this between two statuses (measured
 /// positions), rad/s. The servo holding a fixed setpoint settles

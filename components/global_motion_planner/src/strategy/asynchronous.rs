@@ -426,7 +426,8 @@ mod tests {
     use crate::planner::simple::SimplePlanner;
 
     /// The benchmarks' sequences, which collide in rounds, run without
-    /// rounds: every conflict is resolved by a delay, the plan is verified, and its makespan lies between the arms' own totals and the
+    /// rounds: every conflict is resolved by a delay, the plan is verified,
+    /// and its makespan lies between the arms' own totals and the
     /// coordinated plan's.
     #[test]
     fn colliding_sequences_are_resolved_by_delays_between_the_limit_and_rounds() {

@@ -1,5 +1,8 @@
 //! The distance tests of [`super`]: points, segments and static shapes.
 
+use nalgebra::Vector3;
+use tma_cell::distance_capsule_capsule::segment_segment_distance_sq;
+
 /// A static geom's shape, for the exact distance test.
 #[derive(Clone, Copy)]
 pub(super) enum Shape {
@@ -91,40 +94,10 @@ pub(super) fn point_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
     dist(p, [a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]])
 }
 
-/// Distance between the segments `p0`–`p1` and `q0`–`q1` (closest points, clamped).
+/// Distance between the segments `p0`–`p1` and `q0`–`q1`: the cell's
+/// closed form ([`segment_segment_distance_sq`]), on MuJoCo's arrays.
 #[inline]
 pub fn segment_distance(p0: [f64; 3], p1: [f64; 3], q0: [f64; 3], q1: [f64; 3]) -> f64 {
-    let (d1, d2, r) = (sub(p1, p0), sub(q1, q0), sub(p0, q0));
-    let (a, e, f) = (dot(d1, d1), dot(d2, d2), dot(d2, r));
-    let eps = 1e-12;
-    let (s, t) = if a <= eps && e <= eps {
-        (0.0, 0.0)
-    } else if a <= eps {
-        (0.0, (f / e).clamp(0.0, 1.0))
-    } else {
-        let c = dot(d1, r);
-        if e <= eps {
-            ((-c / a).clamp(0.0, 1.0), 0.0)
-        } else {
-            let b = dot(d1, d2);
-            let denom = a * e - b * b;
-            let mut s = if denom > eps {
-                ((b * f - c * e) / denom).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let mut t = (b * s + f) / e;
-            if t < 0.0 {
-                t = 0.0;
-                s = (-c / a).clamp(0.0, 1.0);
-            } else if t > 1.0 {
-                t = 1.0;
-                s = ((b - c) / a).clamp(0.0, 1.0);
-            }
-            (s, t)
-        }
-    };
-    let cp = [p0[0] + d1[0] * s, p0[1] + d1[1] * s, p0[2] + d1[2] * s];
-    let cq = [q0[0] + d2[0] * t, q0[1] + d2[1] * t, q0[2] + d2[2] * t];
-    dist(cp, cq)
+    let v = Vector3::from;
+    segment_segment_distance_sq(&v(p0), &v(p1), &v(q0), &v(q1)).sqrt()
 }
