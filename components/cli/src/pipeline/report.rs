@@ -247,6 +247,20 @@ pub fn human(r: &Report) -> String {
             predicted,
             e.closest_m
         );
+        for p in r.predicted_collisions.iter().flatten() {
+            let c = &p.collision;
+            out += &format!(
+                "    at {:.2} s, {} {} – {} {}: {}\n",
+                c.time_s,
+                c.arms.0,
+                c.links.0,
+                c.arms.1,
+                c.links.1,
+                p.resolved
+                    .as_ref()
+                    .map_or_else(|| "unresolved".to_string(), ToString::to_string)
+            );
+        }
     }
     out += &format!(
         "  timings: estimates {:.1} ms, sequence {:.2} ms, collision check {:.1} ms{}\n",

@@ -102,6 +102,34 @@ pub struct ExecutionPlan {
     pub check: PlanCheck,
 }
 
+impl std::fmt::Display for Resolution {
+    /// One line for people, e.g. "right waits 21.40 s at 0.00 s".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Resolution::Sequential => write!(f, "one arm after the other"),
+            Resolution::SafePoint { at_s, first, .. } => {
+                write!(
+                    f,
+                    "both to the safe point at {at_s:.2} s, then {first} first"
+                )
+            }
+            Resolution::MasterSlave { steps } => {
+                write!(f, "master and slave: {}", steps.join(", "))
+            }
+            Resolution::Alone { first, parked } if parked.is_empty() => {
+                write!(f, "{first} alone first")
+            }
+            Resolution::Alone { first, parked } => {
+                write!(f, "{first} alone first, {} parked", parked.join(", "))
+            }
+            Resolution::Rounds { why } => write!(f, "in rounds ({why})"),
+            Resolution::Delay { arm, at_s, delay_s } => {
+                write!(f, "{arm} waits {delay_s:.2} s at {at_s:.2} s")
+            }
+        }
+    }
+}
+
 impl ExecutionPlan {
     /// When the last arm finishes, s.
     pub fn makespan_s(&self) -> f64 {
@@ -186,5 +214,29 @@ impl ExecutionPlan {
             resolutions,
             check,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Resolution;
+
+    #[test]
+    fn resolutions_read_as_one_line() {
+        let delay = Resolution::Delay {
+            arm: "right".into(),
+            at_s: 0.0,
+            delay_s: 21.4,
+        };
+        assert_eq!(delay.to_string(), "right waits 21.40 s at 0.00 s");
+        let rounds = Resolution::Rounds {
+            why: "no delay clears a conflict".into(),
+        };
+        assert_eq!(rounds.to_string(), "in rounds (no delay clears a conflict)");
+        let alone = Resolution::Alone {
+            first: "left".into(),
+            parked: vec!["right".into()],
+        };
+        assert_eq!(alone.to_string(), "left alone first, right parked");
     }
 }
