@@ -96,11 +96,13 @@ pub fn limit_table(
     if let Some((label, (x, g))) = best {
         let _ = writeln!(
             out,
-            "Best reachability-respecting algorithm under `async`: **{label}**, {} s: {:.1} % shorter than R-BILP + sequential ({} s), {:.1} % above the limit.\n",
+            "Best reachability-respecting algorithm under `async`: **{label}**, {} s: {:.1} % shorter than R-BILP + sequential ({} s), {:.1} % above the limit. At the limit itself (mean {} s) a plan would be {:.1} % shorter: no strategy saves more with these motions.\n",
             fmt(x),
             100.0 * (baseline - x) / baseline,
             fmt(baseline),
-            100.0 * g
+            100.0 * g,
+            fmt(mean(&bounds)),
+            100.0 * (baseline - mean(&bounds)) / baseline
         );
     }
 }
