@@ -7,6 +7,7 @@
 //! [`Bench::failed`] naming the benchmark and why, never a benchmark that
 //! silently vanishes.
 
+use crate::colliding::colliding_rounds;
 use crate::plan::rounds::{plan_rounds, RoundPlan};
 use crate::planner::simple::SimplePlanner;
 use crate::scenario::random_sequence;
@@ -123,13 +124,3 @@ pub fn benches() -> Vec<Bench> {
 
 const ASYNC: [(&str, usize); 2] = [("async_4", 4), ("async_8", 8)];
 const ASYNC_WHAT: &str = "the async strategy (delays, final verification) on a planned sequence that collides in rounds, SimplePlanner trajectories";
-
-/// The planned rounds of the first seeded `pieces`-piece sequence whose
-/// simultaneous execution collides (what gives the async strategy work).
-pub(crate) fn colliding_rounds(cell: &Cell, pieces: usize) -> Option<RoundPlan> {
-    let planner = SimplePlanner::new(cell);
-    (0..100).find_map(|seed| {
-        let rounds = plan_rounds(cell, &random_sequence(cell, pieces, seed)?, &planner).ok()?;
-        (!verify_rounds(cell, &rounds).is_free()).then_some(rounds)
-    })
-}

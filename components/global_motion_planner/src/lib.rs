@@ -14,7 +14,7 @@
 //!   [`check_sequence`] / [`check_task`] every [`Conflict`] with what makes
 //!   it recur, CR-BILP's answer) and the plan's JSON summary ([`PlanSummary`]).
 //! * [`strategy`]: [`Strategy`] — [`sequential()`], [`hybrid()`] (safe point
-//!   by [`SafePointSearch`]), [`parallel()`], [`coordinated()`] — run by
+//!   by [`SafePointSearch`]), [`parallel()`], [`coordinated()`], async — run by
 //!   [`plan_sequence`] / [`plan_strategy`]: per arm an [`ArmTimeline`] of
 //!   segments with start times, gripper events and waits, verified
 //!   collision-free as a whole before it is returned.
@@ -25,8 +25,9 @@
 //!   planned, published and executed; the motion planner processes as an
 //!   [`ArmPlanner`] ([`BusPlanner`]); whether the bridges take trajectories
 //!   now ([`node::readiness::BridgeReadiness`]).
-//! * [`scenario::random_sequence`] makes seeded random tasks; [`benches`]
-//!   registers the crate's benchmarks.
+//! * [`scenario::random_sequence`] makes seeded random tasks,
+//!   [`colliding::colliding_rounds`] planned ones that collide in rounds;
+//!   [`benches`] registers the crate's benchmarks.
 //!
 //! The crate links no planner: the motion planners are processes (or, in
 //! `tma-cli`'s in-process pipeline, an [`ArmPlanner`] the CLI implements),
@@ -34,6 +35,7 @@
 #![warn(missing_docs)]
 
 mod bench;
+pub mod colliding;
 pub mod error;
 pub mod execution;
 pub mod node;
