@@ -88,6 +88,9 @@ struct Raw(NonNull<ffi::lcm_t>);
 // the `Lcm` (they take `&mut self`).
 unsafe impl Send for Raw {}
 // SAFETY: see above; the only `&self` operation reachable from a shared
+/// The longest [`Lcm::handle_pending`] keeps dispatching.
+pub const PENDING_BUDGET: Duration = Duration::from_millis(5);
+
 // `Publisher` is `lcm_publish`, which is thread-safe.
 unsafe impl Sync for Raw {}
 
@@ -373,10 +376,14 @@ impl Lcm {
         }
     }
 
-    /// Dispatches every message already waiting, then returns how many.
+    /// Dispatches the messages already waiting, for at most
+    /// [`PENDING_BUDGET`], then returns how many: a sender faster than the
+    /// handlers (a sim bridge racing at `--speed max`) cannot hold the caller
+    /// here.
     pub fn handle_pending(&mut self) -> Result<usize, BusError> {
+        let end = std::time::Instant::now() + PENDING_BUDGET;
         let mut n = 0;
-        while self.handle_timeout(Duration::ZERO)? {
+        while std::time::Instant::now() < end && self.handle_timeout(Duration::ZERO)? {
             n += 1;
         }
         Ok(n)

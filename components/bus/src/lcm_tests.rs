@@ -175,3 +175,26 @@ fn publisher_works_from_another_thread() {
     assert!(lcm.handle_timeout(Duration::from_secs(1)).unwrap());
     assert_eq!(inbox.try_recv().unwrap().msg.pid, 9);
 }
+
+#[test]
+fn handle_pending_returns_under_a_flood() {
+    let mut lcm = Lcm::new("memq://").unwrap();
+    let (_, inbox) = lcm.inbox::<Heartbeat>("F").unwrap();
+    let p = lcm.publisher();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let s = stop.clone();
+    let flood = std::thread::spawn(move || {
+        while !s.load(Ordering::Relaxed) {
+            let _ = p.publish("F", &hb("f", 1));
+        }
+    });
+    std::thread::sleep(Duration::from_millis(20));
+    let t = std::time::Instant::now();
+    let n = lcm.handle_pending().unwrap();
+    let took = t.elapsed();
+    stop.store(true, Ordering::Relaxed);
+    flood.join().unwrap();
+    assert!(n > 0, "it handled the flood");
+    assert!(took < PENDING_BUDGET * 20, "returned after {took:?}");
+    assert!(inbox.try_iter().count() > 0);
+}
