@@ -21,9 +21,10 @@
 //! is cut alone (its round conflicts do not make others wait as long), the
 //! shortest of those bounds the solves like a free one (no candidate's
 //! makespan is below its objective), and it is the answer where no free
-//! sequence is shorter. The loop runs on the position-indexed MILP (rounds are what
-//! conflicts are about), for the total and the makespan objective. The oracle's interface is in `oracle.rs`; the
-//! options, the [`Plan`] and the MILP (`SequenceModel`) in `planner.rs`.
+//! sequence is shorter. The loop runs on the position-indexed MILP (rounds
+//! are what conflicts are about), for every objective. The oracle's
+//! interface is in `oracle.rs`; the options, the [`Plan`] and the MILP
+//! (`SequenceModel`) in `planner.rs`.
 
 use crate::conflict::Conflict;
 use crate::error::PlanError;

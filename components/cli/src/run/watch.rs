@@ -162,9 +162,8 @@ impl Watch {
         self.final_sequence = Some(s.clone());
         // With the async objective a colliding answer is the shortest
         // sequence the async strategy runs with delays, where there was one.
-        let delayed = (self.request.objective == TaskRequest::OBJECTIVE_ASYNC)
-            .then(|| self.verdicts.values().any(|f| f.delayed_makespan_s > 0.0))
-            .unwrap_or(false);
+        let delayed = self.request.objective == TaskRequest::OBJECTIVE_ASYNC
+            && self.verdicts.values().any(|f| f.delayed_makespan_s > 0.0);
         let colliding = match s.kind {
             Sequence::KIND_FINAL_COLLIDING if delayed => {
                 " (it collides in rounds: the shortest with async delays)"
