@@ -88,11 +88,16 @@ struct Raw(NonNull<ffi::lcm_t>);
 // the `Lcm` (they take `&mut self`).
 unsafe impl Send for Raw {}
 // SAFETY: see above; the only `&self` operation reachable from a shared
-/// The longest [`Lcm::handle_pending`] keeps dispatching.
-pub const PENDING_BUDGET: Duration = Duration::from_millis(5);
-
 // `Publisher` is `lcm_publish`, which is thread-safe.
 unsafe impl Sync for Raw {}
+
+/// How long [`Lcm::handle_pending`] keeps dispatching once it has handled
+/// [`PENDING_MIN`] messages.
+pub const PENDING_BUDGET: Duration = Duration::from_millis(5);
+
+/// The messages [`Lcm::handle_pending`] handles (if waiting) whatever the
+/// time: one slow handler cannot cut a drain to a single message.
+pub const PENDING_MIN: usize = 32;
 
 impl Drop for Raw {
     fn drop(&mut self) {
@@ -376,14 +381,16 @@ impl Lcm {
         }
     }
 
-    /// Dispatches the messages already waiting, for at most
-    /// [`PENDING_BUDGET`], then returns how many: a sender faster than the
-    /// handlers (a sim bridge racing at `--speed max`) cannot hold the caller
-    /// here.
+    /// Dispatches the messages already waiting, the first [`PENDING_MIN`]
+    /// of them and then more for up to [`PENDING_BUDGET`], and returns how
+    /// many: a sender faster than the handlers (a sim bridge racing at
+    /// `--speed max`) cannot hold the caller here.
     pub fn handle_pending(&mut self) -> Result<usize, BusError> {
         let end = std::time::Instant::now() + PENDING_BUDGET;
         let mut n = 0;
-        while std::time::Instant::now() < end && self.handle_timeout(Duration::ZERO)? {
+        while (n < PENDING_MIN || std::time::Instant::now() < end)
+            && self.handle_timeout(Duration::ZERO)?
+        {
             n += 1;
         }
         Ok(n)

@@ -95,6 +95,19 @@ fn a_panicking_handler_does_not_stop_the_loop() {
 }
 
 #[test]
+fn slow_handlers_still_drain_what_was_waiting() {
+    // CI runs with RUST_BACKTRACE set: a panicking handler then takes longer
+    // than the whole time budget, and the drain must not stop at one message.
+    let mut lcm = Lcm::new("memq://").unwrap();
+    lcm.subscribe_raw("S", |_, _, _| std::thread::sleep(PENDING_BUDGET * 2))
+        .unwrap();
+    for _ in 0..3 {
+        lcm.publish_raw("S", b"x").unwrap();
+    }
+    assert_eq!(lcm.handle_pending().unwrap(), 3);
+}
+
+#[test]
 fn bad_urls_and_channel_names_are_clear_errors() {
     let e = Lcm::new("nosuch://x").err().unwrap();
     assert!(e.to_string().contains("nosuch://x"), "{e}");
