@@ -18,6 +18,7 @@ fn traj(id: i64, from: [f64; DOF], d: f64, dur: f64, start_utime: i64) -> JointT
         time_s: vec![0.0, dur],
         position: vec![from.to_vec(), to.to_vec()],
         velocity: vec![vec![0.0; 7], vec![0.0; 7]],
+        ..Default::default()
     }
 }
 

@@ -43,6 +43,7 @@ use crate::iiwa_frame::{command_len, encode_command, StatusFrame};
 use crate::limits::DOF;
 use tma_lcmtypes::tma::{ArmStatus, Estop, Heartbeat, JointTrajectory};
 use tma_lcmtypes::{EncodeError, Message};
+use tma_auth::{Accepted, AuthRefusal, Policy, Signed, Verifier};
 use tma_wire::drake_driver::START_COMMAND_GUARD_S;
 use tma_wire::PeerWatch;
 
@@ -113,6 +114,8 @@ pub struct Bridge {
     status_buf: Vec<u8>,
     bad_status: u64,
     startup: String,
+    auth: Verifier,
+    session: i64,
 }
 
 impl Bridge {
@@ -155,6 +158,10 @@ impl Bridge {
             status_buf: Vec::with_capacity(4096),
             bad_status: 0,
             startup: startup_text(),
+            // The library takes unsigned commands; the binary requires
+            // authenticated ones unless --insecure (`with_auth`).
+            auth: Verifier::new(None, Policy::AcceptUnsigned),
+            session: 0,
         }
     }
 
@@ -274,9 +281,26 @@ impl Bridge {
         Ok(Some(&self.command))
     }
 
-    /// A trajectory for arm `k` received at host time `now_utime` (µs); its
-    /// `start_utime` is judged on the bridge clock ([`Bridge::bridge_now_us`]).
+    /// Checks commands with `auth`; `session` is this bridge's (its
+    /// heartbeat's), which authenticated commands must name.
+    pub fn with_auth(mut self, auth: Verifier, session: i64) -> Self {
+        self.auth = auth;
+        self.session = session;
+        self
+    }
+
+    /// Whether `msg` is authenticated for this bridge (or unsigned where
+    /// that is taken); a refusal is counted and changes nothing else.
+    pub fn authenticate<M: Signed>(&mut self, msg: &M) -> std::result::Result<Accepted, AuthRefusal> {
+        self.auth.check(msg, self.session)
+    }
+
+    /// A trajectory for arm `k` received at host time `now_utime` (µs):
+    /// refused unless authenticated (a refusal leaves the arm as it was),
+    /// then admitted, its `start_utime` judged on the bridge clock
+    /// ([`Bridge::bridge_now_us`]).
     pub fn on_trajectory(&mut self, k: usize, msg: &JointTrajectory, now_utime: i64) -> Result<()> {
+        self.authenticate(msg)?;
         let blocked = if self.cause.is_some() {
             Some(self.reason.as_str())
         } else if !self.commanding && self.arms[k].initialized() {
@@ -296,6 +320,12 @@ impl Bridge {
 
     /// A `TMA_ESTOP` received at `now_utime`.
     pub fn on_estop(&mut self, e: &Estop, now_utime: i64) {
+        if !e.engaged {
+            if let Err(r) = self.authenticate(e) {
+                tracing::warn!(source = %e.source, "e-stop release refused: {r}");
+                return;
+            }
+        }
         self.estop = e
             .engaged
             .then(|| format!("e-stop engaged by {:?}: {}", e.source, e.reason));
@@ -386,6 +416,11 @@ impl Bridge {
         let s = &mut self.status[k];
         s.utime = now_utime;
         s.bridge_time_s = bridge_now as f64 * 1e-6;
+        s.session = self.session;
+        let refused = self.auth.refused();
+        s.refused_unsigned = refused.unsigned;
+        s.refused_forged = refused.forged;
+        s.refused_replayed = refused.replayed;
         s.position.clear();
         s.velocity.clear();
         s.commanded.clear();

@@ -37,6 +37,7 @@ fn traj(id: i64, arm: &str, from: &[f64]) -> JointTrajectory {
         time_s: vec![0.0, 1.0],
         position: vec![from.to_vec(), to],
         velocity: vec![vec![0.0; 7], vec![0.0; 7]],
+        ..Default::default()
     }
 }
 
@@ -131,6 +132,7 @@ fn estop_holds_refuses_and_releases() {
         engaged: true,
         source: "test".into(),
         reason: "hand on the button".into(),
+        ..Default::default()
     };
     b.on_estop(&stop, w);
     assert_eq!(b.hold_cause(), Some(HoldCause::Estop));
@@ -229,6 +231,7 @@ fn a_lost_planner_holds_only_after_it_was_seen() {
         state: "ready".into(),
         pid: 1,
         uptime_s: 1.0,
+        ..Default::default()
     };
     b.on_heartbeat(&hb, w);
     b.on_trajectory(0, &traj(8, "left", &q[..7]), w).unwrap();
@@ -338,6 +341,7 @@ fn readiness_says_why_until_the_start_up_window_is_over() {
             engaged: true,
             source: "test".into(),
             reason: "r".into(),
+            ..Default::default()
         },
         w,
     );

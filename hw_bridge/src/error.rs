@@ -8,6 +8,9 @@ pub enum Error {
     /// The trajectory failed the bridges' shared admission check (`tma_wire::admission`).
     #[error("{0}")]
     Refused(#[from] tma_wire::Refusal),
+    /// The command is not authenticated (unsigned, forged or replayed).
+    #[error("refused: {0}")]
+    Auth(#[from] tma_auth::AuthRefusal),
     /// The bridge is holding and takes no trajectory until the reason is gone.
     #[error("refused while holding: {reason}")]
     Holding {

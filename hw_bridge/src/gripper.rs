@@ -178,6 +178,7 @@ mod tests {
             position,
             speed: 1.0,
             force: 0.5,
+            ..Default::default()
         }
     }
 

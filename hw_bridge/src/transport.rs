@@ -67,6 +67,18 @@ fn lock(s: &Mutex<Shared>) -> std::sync::MutexGuard<'_, Shared> {
     s.lock().unwrap_or_else(|p| p.into_inner())
 }
 
+/// Whether a gripper command is authenticated for the bridge; a refusal is
+/// logged and counted, and the command goes nowhere.
+fn authentic(s: &Mutex<Shared>, cmd: &GripperCommand) -> bool {
+    match lock(s).bridge.authenticate(cmd) {
+        Ok(_) => true,
+        Err(e) => {
+            tracing::warn!(arm = %cmd.arm, id = cmd.command_id, "gripper command refused: {e}");
+            false
+        }
+    }
+}
+
 /// Runs the bridge on `comp`'s bus until it is asked to stop.
 pub fn run(bridge: Bridge, comp: &mut Component, cfg: &TransportConfig) -> Result<(), BusError> {
     let names: Vec<String> = bridge.arm_names().map(str::to_string).collect();
@@ -143,7 +155,11 @@ pub fn run(bridge: Bridge, comp: &mut Component, cfg: &TransportConfig) -> Resul
         match cfg.grippers.iter().find(|g| &g.arm == arm) {
             Some(gc) => {
                 let (tx, rx) = mpsc::channel();
+                let s = shared.clone();
                 comp.lcm.subscribe::<GripperCommand>(&channel, move |r| {
+                    if !authentic(&s, &r.msg) {
+                        return;
+                    }
                     // The gripper thread may be gone at shutdown; then nothing is to be done.
                     let _ = tx.send(r.msg);
                 })?;
@@ -156,7 +172,11 @@ pub fn run(bridge: Bridge, comp: &mut Component, cfg: &TransportConfig) -> Resul
             None => {
                 let publisher = comp.lcm.publisher();
                 let arm = arm.clone();
+                let s = shared.clone();
                 comp.lcm.subscribe::<GripperCommand>(&channel, move |r| {
+                    if !authentic(&s, &r.msg) {
+                        return;
+                    }
                     let status = GripperStatus {
                         utime: now_utime(),
                         arm: arm.clone(),

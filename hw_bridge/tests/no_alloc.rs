@@ -72,6 +72,7 @@ fn steady_state_cycles_allocate_nothing() {
             time_s: vec![0.0, 20.0],
             position: vec![from, to],
             velocity: vec![vec![0.0; 7]; 2],
+            ..Default::default()
         };
         b.on_trajectory(k, &t, wall).unwrap();
     }

@@ -195,6 +195,7 @@ mod tests {
             "tma.conflict_t",
             "tma.round_motion_t",
             "tma.piece_condition_t",
+            "tma.auth_t",
         ];
         for t in crate::TYPES {
             let carried = CHANNELS.iter().any(|c| c.type_name == t.name);

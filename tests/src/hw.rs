@@ -54,6 +54,7 @@ pub fn gripper_command(id: i64, arm: &str, action: i8) -> GripperCommand {
         position: 0.0,
         speed: 1.0,
         force: 0.5,
+        ..Default::default()
     }
 }
 

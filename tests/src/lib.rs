@@ -13,6 +13,8 @@
 //! * [`hw`]: what the hardware bridge's tests share (emulated gripper,
 //!   trajectories, the per-cycle jump check).
 //! * [`moves`]: smooth joint-space moves to send, and joint differences.
+//! * [`signing`]: the tests' cell key; the commands a test publishes are
+//!   signed with it as the cell's senders sign theirs.
 //! * [`sim`]: the sim bridge on a test's URL, for its process tests.
 //! * [`realtime`]: the lock that runs real-time tests one at a time.
 #![warn(missing_docs)]
@@ -25,6 +27,7 @@ pub mod moves;
 mod processes;
 pub mod realtime;
 mod recorder;
+pub mod signing;
 pub mod sim;
 
 mod binaries;

@@ -38,6 +38,7 @@ pub fn cubic(
         time_s,
         position,
         velocity,
+        ..Default::default()
     }
 }
 

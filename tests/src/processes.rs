@@ -55,6 +55,7 @@ impl Processes {
         let out = std::fs::File::create(self.logs.join(format!("{label}.out"))).expect("log file");
         let err = std::fs::File::create(self.logs.join(format!("{label}.err"))).expect("log file");
         cmd.env("LCM_DEFAULT_URL", &self.url)
+            .env("TMA_KEY_FILE", crate::signing::key_file())
             .stdin(Stdio::null())
             .stdout(out)
             .stderr(err);

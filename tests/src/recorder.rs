@@ -70,11 +70,28 @@ impl Recorder {
         &self.lcm_url
     }
 
-    /// Publishes on the recorded bus (typed).
+    /// Publishes on the recorded bus (typed). A command (`ARM_TRAJECTORY_*`,
+    /// `GRIPPER_COMMAND_*`, `TMA_ESTOP`, `TMA_TASK_REQUEST`) not signed yet
+    /// is signed with the test key for its addressee's session, as the
+    /// cell's own senders do ([`crate::signing`]); [`Recorder::publish_unsigned`] does not.
     pub fn publish<M: Message>(&self, channel: &str, msg: &M) {
+        let bytes = msg.encode().unwrap_or_else(|e| panic!("encode: {e}"));
+        for b in crate::signing::signed(self, channel, bytes) {
+            self.publish_raw(channel, &b);
+        }
+    }
+
+    /// Publishes `msg` as it is, signed or not.
+    pub fn publish_unsigned<M: Message>(&self, channel: &str, msg: &M) {
         self.publisher
             .publish(channel, msg)
             .unwrap_or_else(|e| panic!("publish: {e}"))
+    }
+
+    /// The first `Some` of `f` over the recorded messages, newest first.
+    pub fn latest<T>(&self, f: impl Fn(&Recorded) -> Option<T>) -> Option<T> {
+        let log = self.log.lock().expect("recorder lock");
+        log.iter().rev().find_map(f)
     }
 
     /// Publishes raw bytes on the recorded bus.

@@ -125,6 +125,7 @@ fn trajectory() -> impl Strategy<Value = JointTrajectory> {
                 time_s,
                 position,
                 velocity,
+                ..Default::default()
             };
             match flaw {
                 0 => m.arm = String::new(),

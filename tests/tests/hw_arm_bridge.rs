@@ -247,6 +247,7 @@ fn an_estop_holds_refuses_and_releases() {
         engaged: true,
         source: "test".into(),
         reason: "operator pressed it".into(),
+        ..Default::default()
     };
     rec.publish("TMA_ESTOP", &stop);
     let held = status_where(&rec, |s| {
@@ -339,6 +340,7 @@ fn a_lost_planner_heartbeat_holds_only_after_it_was_seen() {
                     state: "running".into(),
                     pid: 1,
                     uptime_s: 0.0,
+                    ..Default::default()
                 };
                 let _ = lcm.publish("TMA_HEARTBEAT", &hb);
             }

@@ -141,6 +141,7 @@ fn estop_brakes_from_the_next_cycle_and_rests_within_v_over_a() {
             engaged: true,
             source: "hw_safety".into(),
             reason: "test".into(),
+            ..Default::default()
         },
     );
     bus.wait_for::<tma::ArmStatus>(&ch, Duration::from_secs(5), |s| {
@@ -213,6 +214,7 @@ fn estop_brakes_from_the_next_cycle_and_rests_within_v_over_a() {
             engaged: false,
             source: "hw_safety".into(),
             reason: "done".into(),
+            ..Default::default()
         },
     );
     bus.wait_for::<tma::ArmStatus>(&ch, Duration::from_secs(5), |s| {

@@ -51,6 +51,7 @@ fn grip(bus: &Recorder, id: i64, action: i8, want: i8) {
         position: 0.0,
         speed: 1.0,
         force: 1.0,
+        ..Default::default()
     };
     bus.publish(&channels::gripper_command("left"), &cmd);
     let s = bus

@@ -52,6 +52,7 @@ fn cruise(id: i64, arm: &str, q0: &[f64], v: &[f64; 7], cruise_s: f64) -> JointT
             at(r + cruise_s),
         ],
         velocity: vec![vec![0.0; 7], v.to_vec(), v.to_vec(), vec![0.0; 7]],
+        ..Default::default()
     }
 }
 
@@ -231,6 +232,7 @@ fn an_e_stop_brakes_at_the_acceleration_limits_refuses_and_releases() {
         engaged,
         source: "sim_bridge_safety".into(),
         reason: "drill".into(),
+        ..Default::default()
     };
     bus.publish(channels::ESTOP, &estop(true));
     let why = "e-stop engaged by \"sim_bridge_safety\": drill";

@@ -22,6 +22,7 @@ fn spy_process_names_types_counts_garbage_and_keeps_running() {
         state: "ready".into(),
         pid: 1,
         uptime_s: 0.0,
+        ..Default::default()
     };
     let end = Instant::now() + Duration::from_secs(3);
     while Instant::now() < end {

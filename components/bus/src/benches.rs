@@ -18,6 +18,7 @@ fn trajectory(n: usize) -> JointTrajectory {
         time_s: (0..n).map(|i| i as f64 * 0.01).collect(),
         position: (0..n).map(|i| vec![i as f64 * 1e-3; 7]).collect(),
         velocity: (0..n).map(|_| vec![0.1; 7]).collect(),
+        ..Default::default()
     }
 }
 

@@ -12,6 +12,7 @@ fn hb(name: &str, pid: i32) -> Heartbeat {
         state: "ready".into(),
         pid,
         uptime_s: 1.5,
+        ..Default::default()
     }
 }
 

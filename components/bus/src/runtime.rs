@@ -44,6 +44,22 @@ pub fn now_utime() -> i64 {
         .unwrap_or(0)
 }
 
+/// Fills `buf` from the operating system's random source.
+pub fn os_random(buf: &mut [u8]) -> std::io::Result<()> {
+    use std::io::Read;
+    std::fs::File::open("/dev/urandom")?.read_exact(buf)
+}
+
+/// A fresh boot nonce: positive, never 0 (0 is "no session").
+pub fn new_session() -> i64 {
+    let mut b = [0u8; 8];
+    if os_random(&mut b).is_err() {
+        // No /dev/urandom: time and pid still differ between boots.
+        b = (now_utime() ^ (i64::from(std::process::id()) << 40)).to_le_bytes();
+    }
+    (i64::from_le_bytes(b) & i64::MAX).max(1)
+}
+
 /// Starts `tracing` output to stderr once per process.
 pub fn init_logging(filter: &str) {
     static ONCE: Once = Once::new();
@@ -64,6 +80,7 @@ pub struct Component {
     /// The process's LCM instance.
     pub lcm: Lcm,
     name: String,
+    session: i64,
     state: Arc<Mutex<String>>,
     stop: Arc<AtomicBool>,
     heartbeat: Option<JoinHandle<()>>,
@@ -88,17 +105,19 @@ impl Component {
         }
         let state = Arc::new(Mutex::new("starting".to_string()));
         let started = Instant::now();
+        let session = new_session();
         let heartbeat = Some(spawn_heartbeat(
             lcm.publisher(),
-            name.clone(),
+            (name.clone(), session),
             state.clone(),
             stop.clone(),
             started,
         ));
-        tracing::info!(name = %name, url = %lcm.url(), "started");
+        tracing::info!(name = %name, url = %lcm.url(), session, "started");
         Ok(Self {
             lcm,
             name,
+            session,
             state,
             stop,
             heartbeat,
@@ -109,6 +128,12 @@ impl Component {
     /// The process name.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// This run's session: a random nonce drawn at start, in every heartbeat;
+    /// authenticated commands to this process must name it.
+    pub fn session(&self) -> i64 {
+        self.session
     }
 
     /// Sets the state carried by the next heartbeats (`ready`, `planning`, …).
@@ -163,19 +188,20 @@ impl Drop for Component {
     }
 }
 
-fn heartbeat(name: &str, state: &str, started: Instant) -> Heartbeat {
+fn heartbeat((name, session): &(String, i64), state: &str, started: Instant) -> Heartbeat {
     Heartbeat {
         utime: now_utime(),
         name: name.to_string(),
         state: state.to_string(),
         pid: std::process::id() as i32,
         uptime_s: started.elapsed().as_secs_f64(),
+        session: *session,
     }
 }
 
 fn spawn_heartbeat(
     publisher: Publisher,
-    name: String,
+    name: (String, i64),
     state: Arc<Mutex<String>>,
     stop: Arc<AtomicBool>,
     started: Instant,

@@ -23,6 +23,10 @@ pub struct Args {
     /// Override the file's LCM URL
     #[arg(long)]
     lcm_url: Option<String>,
+    /// File of the cell's key, given to every process (made there if
+    /// missing) [default: $TMA_KEY_FILE, else ~/.config/tma/cell.key]
+    #[arg(long)]
+    key_file: Option<PathBuf>,
 }
 
 /// Starts the processes, supervises them, stops them on SIGINT/SIGTERM.
@@ -42,6 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         signal_hook::flag::register(sig, stop.clone())?;
     }
     let specs = file.selected(&bridge);
+    crate::run::cell_key(args.key_file.as_deref(), true)?;
     let (expect, ready) = expected_names(&specs);
     let mut lcm = tma_bus::Lcm::new(&url)?;
     let heartbeats = lcm.inbox::<tma::Heartbeat>(channels::HEARTBEAT)?.1;

@@ -22,6 +22,7 @@ pub mod bench;
 pub mod cell_judge;
 pub mod cell_ready;
 pub mod experiment;
+pub mod key_cmd;
 pub mod launch;
 pub mod launch_cmd;
 pub mod model_cmd;

@@ -1,7 +1,7 @@
 //! `tma`: the command line of TMA-rs. Parsing and dispatch only: every
 //! subcommand's flags and its `run` are in the library (`tma_cli`).
 use clap::{Parser, Subcommand};
-use tma_cli::{bench, experiment, launch_cmd, model_cmd, plan_cmd, render_cmd, run, spy, types};
+use tma_cli::{bench, experiment, key_cmd, launch_cmd, model_cmd, plan_cmd, render_cmd, run, spy, types};
 
 #[derive(Parser)]
 #[command(
@@ -32,6 +32,8 @@ enum Command {
     Bench(bench::Args),
     /// List every message type with its LCM fingerprint.
     Types,
+    /// Make the cell's key, which signs and checks every command.
+    Key(key_cmd::Args),
     /// Watch the bus: channel, type, count, Hz, undecodable.
     Spy(spy::Args),
     /// Launch the cell, run one pick-and-place task, print its summary and a JSON line.
@@ -52,6 +54,7 @@ fn main() -> anyhow::Result<()> {
         Command::Render(a) => render_cmd::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Types => types::run(),
+        Command::Key(a) => key_cmd::run(a),
         Command::Spy(a) => spy::run(a),
         Command::Run(a) => run::run(a),
     }

@@ -9,7 +9,8 @@ use std::time::Duration;
 use tma_bus::runtime::{CommonArgs, Component};
 use tma_cell::Cell;
 use tma_global_motion_planner::execution::ExecOptions;
-use tma_global_motion_planner::node::{run, NodeConfig};
+use tma_global_motion_planner::node::{run, NodeAuth, NodeConfig};
+use tma_auth::{AuthArgs, Policy, Signer, TASK_PLANNER_NAME};
 
 #[derive(Parser)]
 #[command(
@@ -35,6 +36,13 @@ struct Args {
     /// Largest joint distance from the plan at the same bridge time, rad
     #[arg(long, default_value_t = 0.1)]
     tracking_tolerance_rad: f64,
+    /// The task planner's process name: task requests must name its session
+    #[arg(long, default_value = TASK_PLANNER_NAME)]
+    task_planner_name: String,
+    /// The cell's key: task requests are checked and every command to the
+    /// bridges is signed with it
+    #[command(flatten)]
+    auth: AuthArgs,
 }
 
 fn positive(name: &str, x: f64) -> anyhow::Result<f64> {
@@ -81,8 +89,18 @@ fn main() -> anyhow::Result<()> {
             )?,
             ..ExecOptions::default()
         },
+        task_planner: args.task_planner_name.clone(),
     };
+    let requests = args
+        .auth
+        .verifier(Policy::Require)
+        .context("task requests must be authenticated unless --insecure")?;
+    let key = args
+        .auth
+        .key()
+        .context("the global motion planner signs what it sends the bridges")?;
     let mut comp = Component::start(&args.common, "tma-global-motion-planner")?;
-    run(&mut comp, &cell, &config)?;
+    let signer = Signer::new(key, comp.name());
+    run(&mut comp, &cell, &config, NodeAuth { requests, signer })?;
     Ok(())
 }

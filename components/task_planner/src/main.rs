@@ -1,5 +1,7 @@
 //! `tma-task-planner`: the task planner process on LCM.
+use anyhow::Context;
 use clap::Parser;
+use tma_auth::{AuthArgs, Policy};
 use std::time::Duration;
 use tma_bus::runtime::{CommonArgs, Component};
 use tma_task_planner::node::{run, NodeConfig};
@@ -22,6 +24,9 @@ struct Args {
     /// Seconds to wait for the global motion planner's verdict on one candidate
     #[arg(long, default_value_t = 10.0)]
     feedback_timeout_s: f64,
+    /// Task requests must be authenticated with the cell's key
+    #[command(flatten)]
+    auth: AuthArgs,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -40,7 +45,11 @@ fn main() -> anyhow::Result<()> {
         estimate_timeout: secs("estimate-timeout-s", args.estimate_timeout_s)?,
         feedback_timeout: secs("feedback-timeout-s", args.feedback_timeout_s)?,
     };
+    let auth = args
+        .auth
+        .verifier(Policy::Require)
+        .context("task requests must be authenticated unless --insecure")?;
     let mut comp = Component::start(&args.common, "tma-task-planner")?;
-    run(&mut comp, &config)?;
+    run(&mut comp, &config, auth)?;
     Ok(())
 }

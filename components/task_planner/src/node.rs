@@ -21,6 +21,7 @@ use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 use tma_bus::runtime::{now_utime, Component};
 use tma_bus::{BusError, Lcm, Received};
+use tma_auth::Verifier;
 use tma_lcmtypes::{channels, tma, Message};
 
 /// How the task planner process waits for its peers.
@@ -50,8 +51,10 @@ struct Inboxes {
     feedback: Receiver<Received<tma::SequenceFeedback>>,
 }
 
-/// Serves task requests until the component is asked to stop.
-pub fn run(comp: &mut Component, config: &NodeConfig) -> Result<(), BusError> {
+/// Serves task requests until the component is asked to stop; `auth`
+/// checks each (it must name this process's session) before anything is
+/// planned, and a refused one fails at once with the reason.
+pub fn run(comp: &mut Component, config: &NodeConfig, mut auth: Verifier) -> Result<(), BusError> {
     let arms_re = config
         .arms
         .iter()
@@ -67,6 +70,14 @@ pub fn run(comp: &mut Component, config: &NodeConfig) -> Result<(), BusError> {
     while !comp.should_stop() {
         comp.lcm.handle_timeout(Duration::from_millis(50))?;
         while let Ok(req) = inboxes.requests.try_recv() {
+            if let Err(e) = auth.check(&req.msg, comp.session()) {
+                fail(
+                    &comp.lcm,
+                    req.msg.request_id,
+                    &format!("task request refused: {e}"),
+                );
+                continue;
+            }
             comp.set_state("planning");
             serve(&mut comp.lcm, &inboxes, config, &req.msg)?;
             comp.set_state("ready");

@@ -11,6 +11,7 @@ fn msg(times: &[f64], pos: &[[f64; DOF]], vel: &[[f64; DOF]]) -> JointTrajectory
         time_s: times.to_vec(),
         position: pos.iter().map(|p| p.to_vec()).collect(),
         velocity: vel.iter().map(|v| v.to_vec()).collect(),
+        ..Default::default()
     }
 }
 

@@ -91,6 +91,7 @@ pub fn trajectory_to_msg(traj: &JointTrajectory, arm: &str) -> tma::JointTraject
         time_s: s.iter().map(|x| x.t).collect(),
         position: s.iter().map(|x| x.q.to_vec()).collect(),
         velocity: s.iter().map(|x| x.qd.to_vec()).collect(),
+        ..Default::default()
     }
 }
 

@@ -79,6 +79,7 @@ mod tests {
             state: state.into(),
             pid: 1,
             uptime_s: 0.0,
+            ..Default::default()
         }
     }
 

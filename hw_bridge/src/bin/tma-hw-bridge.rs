@@ -13,6 +13,7 @@ use tma_hw_bridge::bridge::{Bridge, BridgeConfig};
 use tma_hw_bridge::gripper_link::{with_default_port, GripperConfig};
 use tma_hw_bridge::limits::JointLimits;
 use tma_hw_bridge::transport::{self, TransportConfig};
+use tma_auth::{AuthArgs, Policy};
 use tma_wire::{Admission, BridgeArgs};
 
 #[derive(Parser, Debug)]
@@ -41,6 +42,10 @@ struct Args {
     stale_after_s: f64,
     #[command(flatten)]
     bridge: BridgeArgs,
+    /// Commands must be authenticated with the cell's key (`--insecure`
+    /// takes unsigned ones too)
+    #[command(flatten)]
+    auth: AuthArgs,
     /// Largest setpoint change per command, as time at the velocity limit, s
     #[arg(long, default_value_t = 0.0075)]
     step_s: f64,
@@ -104,7 +109,15 @@ fn main() -> anyhow::Result<()> {
         gmp_name: a.bridge.gmp_name.clone(),
         gmp_timeout_s: a.bridge.gmp_timeout_s().map_err(anyhow::Error::msg)?,
     });
+    let auth = a
+        .auth
+        .verifier(Policy::Require)
+        .context("the hardware bridge takes only authenticated commands unless --insecure")?;
     let mut comp = Component::start(&a.common, "tma-hw-bridge")?;
+    if a.auth.insecure {
+        tracing::warn!("--insecure: unsigned commands are taken");
+    }
+    let bridge = bridge.with_auth(auth, comp.session());
     tracing::info!(
         status = %a.lcm_status_channel,
         command = %a.lcm_command_channel,

@@ -74,6 +74,7 @@ proptest! {
             time_s: points.iter().map(|p| p.0).collect(),
             position: points.iter().map(|p| p.1.iter().map(|q| q.0).collect()).collect(),
             velocity: points.iter().map(|p| p.1.iter().map(|q| q.1).collect()).collect(),
+            ..Default::default()
         };
         let bytes = traj.encode().map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert_eq!(JointTrajectory::decode(&bytes), Ok(traj));
@@ -120,7 +121,10 @@ fn huge_lengths_are_refused_before_allocating() {
             field: "tma.joint_trajectory_t.time_s"
         }
     );
-    let b = forged_trajectory(0, i32::MAX);
+    let mut b = forged_trajectory(0, i32::MAX);
+    // An unsigned auth_t: sender "", session, sequence, 32 zero MAC bytes.
+    b.extend_from_slice(&1i32.to_be_bytes());
+    b.extend_from_slice(&[0; 1 + 8 + 8 + 32]);
     assert_eq!(
         JointTrajectory::decode(&b).map(|t| t.num_joints),
         Ok(i32::MAX),
@@ -194,6 +198,7 @@ fn strings_are_nul_terminated_with_length_counting_the_nul() {
         state: String::new(),
         pid: -1,
         uptime_s: 1.5,
+        ..Default::default()
     };
     let bytes = hb.encode().unwrap();
     let mut want = Heartbeat::FINGERPRINT.to_be_bytes().to_vec();
@@ -201,6 +206,7 @@ fn strings_are_nul_terminated_with_length_counting_the_nul() {
     want.extend_from_slice(&[0, 0, 0, 3, b'a', b'b', 0, 0, 0, 0, 1, 0]);
     want.extend_from_slice(&(-1i32).to_be_bytes());
     want.extend_from_slice(&1.5f64.to_be_bytes());
+    want.extend_from_slice(&0i64.to_be_bytes()); // session
     assert_eq!(bytes, want);
 }
 

@@ -19,6 +19,8 @@ use anyhow::Context;
 use clap::Parser;
 use tma_bus::runtime::{now_utime, CommonArgs, Component};
 use tma_sim_bridge::bridge::{self, BridgeOptions, Pace, Pacer, PieceSource, SimBridge, Speed};
+use tma_sim_bridge::bridge::auth::CommandAuth;
+use tma_auth::{AuthArgs, Policy, TASK_PLANNER_NAME};
 use tma_wire::BridgeArgs;
 
 /// The MuJoCo two-iiwa cell behind ARM_TRAJECTORY/ARM_STATUS, GRIPPER_*, CELL_STATE (and IIWA_* with --iiwa-driver).
@@ -53,6 +55,13 @@ struct Args {
     no_bridge_channels: bool,
     #[command(flatten)]
     bridge: BridgeArgs,
+    /// Unsigned commands are taken and said as such; signed ones are
+    /// checked with the cell's key (none: taken unverified)
+    #[command(flatten)]
+    auth: AuthArgs,
+    /// The task planner's name: a followed task request must name its session
+    #[arg(long, default_value = TASK_PLANNER_NAME)]
+    task_planner_name: String,
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
@@ -85,7 +94,12 @@ fn run(args: Args) -> anyhow::Result<()> {
         ),
         ..BridgeOptions::default()
     };
-    let mut bridge = SimBridge::new(sim, pieces, options);
+    let auth = args.auth.verifier(Policy::AcceptUnsigned)?;
+    let mut bridge = SimBridge::new(sim, pieces, options).with_auth(CommandAuth::new(
+        auth,
+        comp.session(),
+        &args.task_planner_name,
+    ));
     bridge.follow_tasks(cell.clone());
     let (tx, rx) = mpsc::channel::<(String, Vec<u8>, i64)>();
     comp.lcm

@@ -56,6 +56,7 @@ use tma_lcmtypes::tma::{ArmStatus, Estop, GripperCommand as GripperMsg, JointTra
 use tma_lcmtypes::Message;
 use tma_wire::{readiness, Admission};
 
+use super::auth::CommandAuth;
 use super::awaited::Awaited;
 use super::iiwa::IiwaEmu;
 use super::safety::{HoldCause, HoldChange, Holds};
@@ -154,6 +155,8 @@ pub struct SimBridge {
     follow: Option<Follow>,
     /// The gripper commands the last executed plan says are coming.
     awaited: Awaited,
+    /// The check of commands: unsigned taken, forged and replayed refused.
+    pub(super) auth: CommandAuth,
 }
 
 impl SimBridge {
@@ -203,9 +206,17 @@ impl SimBridge {
             buf: Vec::new(),
             follow: None,
             awaited: Awaited::default(),
+            auth: CommandAuth::default(),
         };
         bridge.refresh_readiness();
         bridge
+    }
+
+    /// Checks commands with `auth` (its default takes unsigned ones and,
+    /// without a key, signed ones unverified).
+    pub fn with_auth(mut self, auth: CommandAuth) -> Self {
+        self.auth = auth;
+        self
     }
 
     /// The simulated cell.
@@ -484,6 +495,7 @@ impl SimBridge {
                         utime,
                         &mut self.status_msg,
                     );
+                    self.auth.fill(&mut self.status_msg);
                     encode_send(&self.status_msg, &self.arms[k].status, &mut self.buf, sink);
                 }
             }

@@ -63,6 +63,7 @@ fn ramp(id: i64, q0: &[f64], v: &[f64; 7], cruise_s: f64) -> JointTrajectory {
         time_s: times,
         position,
         velocity,
+        ..Default::default()
     }
 }
 
@@ -103,6 +104,7 @@ fn heartbeat(name: &str) -> Heartbeat {
         state: "ready".into(),
         pid: 1,
         uptime_s: 1.0,
+        ..Default::default()
     }
 }
 
@@ -112,6 +114,7 @@ fn estop(engaged: bool) -> Estop {
         engaged,
         source: "test".into(),
         reason: "drill".into(),
+        ..Default::default()
     }
 }
 

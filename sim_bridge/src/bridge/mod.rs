@@ -9,6 +9,7 @@
 //! tasks the model follows ([`task`]). The binary `tma-sim-bridge` is the
 //! thin transport loop around them.
 
+pub mod auth;
 pub mod awaited;
 pub mod clock;
 pub mod core;

@@ -49,6 +49,7 @@ impl SimBridge {
             return;
         };
         let task = match TaskRequest::decode(bytes) {
+            Ok(req) if !self.auth.task(&req) => return,
             Ok(req) => task_pieces(&follow.cell, &req),
             Err(e) => {
                 tracing::warn!("TMA_TASK_REQUEST undecodable: {e}; ignored");

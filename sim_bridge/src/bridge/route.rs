@@ -54,6 +54,7 @@ impl SimBridge {
         if channel == channels::HEARTBEAT {
             match Heartbeat::decode(bytes) {
                 Ok(hb) => {
+                    self.auth.on_heartbeat(&hb);
                     self.holds.on_heartbeat(&hb, utime);
                     self.update_holds(utime);
                 }
@@ -63,7 +64,11 @@ impl SimBridge {
         }
         if channel == channels::ESTOP {
             match Estop::decode(bytes) {
-                Ok(e) => self.on_estop(&e, utime),
+                // An engage is obeyed whatever it carries; a release only if authentic.
+                Ok(e) if e.engaged || self.auth.command("e-stop release", &e) => {
+                    self.on_estop(&e, utime)
+                }
+                Ok(_) => {}
                 Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
             }
             return;
@@ -81,14 +86,16 @@ impl SimBridge {
         for k in 0..self.arms.len() {
             if channel == self.arms[k].trajectory {
                 match JointTrajectory::decode(bytes) {
-                    Ok(m) => self.on_trajectory(k, &m),
+                    Ok(m) if self.auth.command("trajectory", &m) => self.on_trajectory(k, &m),
+                    Ok(_) => {}
                     Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
                 }
                 return;
             }
             if channel == self.arms[k].gripper_command {
                 match GripperMsg::decode(bytes) {
-                    Ok(m) => self.on_gripper(k, &m),
+                    Ok(m) if self.auth.command("gripper command", &m) => self.on_gripper(k, &m),
+                    Ok(_) => {}
                     Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
                 }
                 return;

@@ -147,6 +147,7 @@ mod tests {
             state: state.into(),
             pid: 1,
             uptime_s: 0.0,
+            ..Default::default()
         }
     }
 
@@ -156,6 +157,7 @@ mod tests {
             engaged,
             source: "test".into(),
             reason: reason.into(),
+            ..Default::default()
         }
     }
 

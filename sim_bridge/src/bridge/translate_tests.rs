@@ -17,6 +17,7 @@ fn gripper_actions_map_to_open_and_close_and_unknown_ones_are_refused() {
         position,
         speed: 1.0,
         force: 1.0,
+        ..Default::default()
     };
     assert_eq!(
         gripper(&g(GripperMsg::ACTION_OPEN, 0.0), "left"),

@@ -9,6 +9,7 @@
 //! its place pose or saw an unplanned contact with a piece.
 
 use crate::cell_ready::{alive, blockers, Beats, HEARTBEAT_SILENCE};
+use tma_auth::{Sessions, Signer};
 use crate::launch::{Launch, LaunchError, ProcessSpec};
 use crate::run::report::Report;
 use crate::run::watch::{Outcome, Watch};
@@ -43,6 +44,10 @@ pub struct RunConfig {
     pub ready_timeout: Duration,
     /// How long the task may take from the request to `STATE_DONE`.
     pub timeout: Duration,
+    /// Signs the task request (with the cell's key).
+    pub signer: Signer,
+    /// The task planner's process name: the request names its session.
+    pub task_planner: String,
 }
 
 /// Why a run could not even start.
@@ -161,6 +166,7 @@ pub fn run(
         Some(Launch::start(config.launch.clone(), &config.url)?)
     };
     let mut beats: Beats = HashMap::new();
+    let mut sessions = Sessions::default();
     let end = |state: &str, error: String, watch: &Watch| {
         Ok(watch.report(state, Some(error), started.elapsed().as_secs_f64()))
     };
@@ -170,7 +176,7 @@ pub fn run(
     let mut said: HashMap<String, String> = HashMap::new();
     loop {
         lcm.handle_timeout(Duration::from_millis(50))?;
-        drain_heartbeats(&ib, &mut beats);
+        drain_heartbeats(&ib, &mut beats, &mut sessions);
         for c in ib.cell.try_iter() {
             watch.on_cell_state(&c.msg);
         }
@@ -227,6 +233,11 @@ pub fn run(
         request.request_id
     ));
 
+    let mut request = request;
+    let session = sessions.of(&config.task_planner);
+    if let Err(e) = config.signer.sign(&mut request, session) {
+        return end("failed", format!("the task request cannot be signed: {e}"), &watch);
+    }
     let sent = Instant::now();
     lcm.publish(channels::TASK_REQUEST, &request)?;
     let mut done_at: Option<Instant> = None;
@@ -252,7 +263,7 @@ pub fn run(
         for l in lines {
             progress(&format!("[{t:6.1} s] {l}"));
         }
-        drain_heartbeats(&ib, &mut beats);
+        drain_heartbeats(&ib, &mut beats, &mut sessions);
         match watch.outcome() {
             Some(Outcome::Failed(e)) => {
                 let e = e.clone();
@@ -346,8 +357,9 @@ fn stopped_or_dead(
     })
 }
 
-fn drain_heartbeats(ib: &Inboxes, beats: &mut Beats) {
+fn drain_heartbeats(ib: &Inboxes, beats: &mut Beats, sessions: &mut Sessions) {
     for h in ib.heartbeat.try_iter() {
+        sessions.on_heartbeat(&h.msg);
         beats.insert(h.msg.name.clone(), (Instant::now(), h.msg.state.clone()));
     }
 }
@@ -461,6 +473,8 @@ mod tests {
             sim: false,
             ready_timeout,
             timeout: Duration::from_millis(300),
+            signer: Signer::new(tma_auth::Key::from_hex(&"0".repeat(64)).unwrap(), "tma-run"),
+            task_planner: "task-planner".into(),
         }
     }
 
@@ -541,6 +555,7 @@ mod tests {
             sim: true,
             ready_timeout: Duration::from_millis(300),
             timeout: Duration::from_secs(1),
+            ..bridge_config("memq://".into(), Duration::ZERO)
         };
         let req = TaskRequest {
             request_id: 3,

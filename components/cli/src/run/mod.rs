@@ -83,6 +83,11 @@ pub struct Args {
     /// Folder with cell.toml and the URDF (for the task's pieces)
     #[arg(long, default_value = "models")]
     models: PathBuf,
+    /// File of the cell's key, which signs the task request and which the
+    /// launched processes are given (made there if missing, unless
+    /// `--attach`) [default: $TMA_KEY_FILE, else ~/.config/tma/cell.key]
+    #[arg(long)]
+    key_file: Option<PathBuf>,
 }
 
 fn seconds(flag: &str, s: f64) -> anyhow::Result<Duration> {
@@ -99,6 +104,27 @@ fn check_speed(s: &str) -> anyhow::Result<()> {
         Ok(f) if f.is_finite() && f > 0.0 => Ok(()),
         _ => anyhow::bail!("--speed: expected max or a positive factor such as 1.0, got {s:?}"),
     }
+}
+
+/// The cell's key from `flag` (else the default path), made there if it is
+/// missing and `make` (a cell `tma run` launches itself); the processes it
+/// starts read the same file (`TMA_KEY_FILE`).
+pub fn cell_key(flag: Option<&std::path::Path>, make: bool) -> anyhow::Result<tma_auth::Key> {
+    let path = tma_auth::key_path(flag);
+    let key = match tma_auth::Key::load(&path) {
+        Err(tma_auth::KeyError::Missing { .. }) if make => {
+            let k = tma_auth::Key::write_new(&path, false)?;
+            eprintln!(
+                "tma: made a new cell key at {} (copy it to every machine of the cell)",
+                path.display()
+            );
+            k
+        }
+        r => r?,
+    };
+    // Children inherit it; nothing else runs yet, so setting it is safe.
+    std::env::set_var("TMA_KEY_FILE", &path);
+    Ok(key)
 }
 
 /// Runs the task; the process exits 1 when it did not finish.
@@ -137,6 +163,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let watch = Watch::new(request.clone(), targets(&cell, &scenario));
 
     let specs = file.selected(&bridge);
+    let key = cell_key(args.key_file.as_deref(), !args.attach)?;
+    let task_planner = specs
+        .iter()
+        .find(|p| p.bin.ends_with("tma-task-planner"))
+        .map_or_else(|| tma_auth::TASK_PLANNER_NAME.to_string(), |p| p.name.clone());
     let (expect, ready) = expected_names(&specs);
     let scenario_file =
         std::env::temp_dir().join(format!("tma-run-{}-{request_id}.json", std::process::id()));
@@ -156,6 +187,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         sim: bridge == "sim",
         ready_timeout,
         timeout,
+        signer: tma_auth::Signer::new(key, "tma-run"),
+        task_planner,
     };
 
     let stop = Arc::new(AtomicBool::new(false));

@@ -178,6 +178,7 @@ pub fn task_request(
         max_iterations: 0,
         time_limit_s: 0.0,
         seed: choice.seed as i64,
+        ..Default::default()
     }
 }
 

@@ -144,6 +144,7 @@ impl Dispatch {
                     position: 0.0,
                     speed: 1.0,
                     force: 1.0,
+                    ..Default::default()
                 },
             ));
             self.sent += 1;
@@ -180,6 +181,7 @@ pub fn hold(arm: &str, id: i64, q: &[f64]) -> tma::JointTrajectory {
         time_s: vec![0.0, 0.1],
         position: vec![row.clone(), row],
         velocity: vec![vec![0.0; q.len()]; 2],
+        ..Default::default()
     }
 }
 

@@ -34,6 +34,7 @@ use std::time::{Duration, Instant};
 use tma_bus::runtime::now_utime;
 use tma_bus::{BusError, Lcm, Received};
 use tma_lcmtypes::{channels, tma};
+use tma_auth::{Signed, Signer};
 
 /// How execution is run and watched.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,6 +74,19 @@ pub struct Bridges<'a> {
     pub readiness: &'a mut BridgeReadiness,
     /// Set when the process is asked to stop.
     pub stop: &'a AtomicBool,
+    /// Signs every trajectory and gripper command for its bridge's session.
+    pub signer: &'a Signer,
+}
+
+/// Signs `msg` for the bridge of `arm` (the session of its latest status)
+/// and publishes it on `channel`; a failure is logged and returned.
+fn publish_command<M: Signed>(b: &Bridges, arm: &str, channel: &str, mut msg: M) -> Result<(), String> {
+    let session = b.readiness.bridge_session(arm);
+    b.signer.sign(&mut msg, session).map_err(|e| {
+        tracing::warn!(%channel, error = %e, "not signed; not sent");
+        e.to_string()
+    })?;
+    publish_logged(b.lcm, channel, &msg).map_err(|e| e.to_string())
 }
 
 /// How execution went.
@@ -147,10 +161,11 @@ fn measured(readiness: &BridgeReadiness, arms: &[String]) -> Vec<(String, Vec<f6
 /// there, starting now), ids from `first_id`; a failed publish is logged.
 fn hold_all(b: &Bridges, positions: &[(String, Vec<f64>)], first_id: i64) {
     for (k, (arm, q)) in positions.iter().enumerate() {
-        let _ = publish_logged(
-            b.lcm,
+        let _ = publish_command(
+            b,
+            arm,
             &channels::arm_trajectory(arm),
-            &hold(arm, first_id + k as i64, q),
+            hold(arm, first_id + k as i64, q),
         );
     }
 }
@@ -211,8 +226,9 @@ pub fn execute(
     let mut unsent = None;
     let mut sent = Vec::new();
     for (channel, m) in dispatch.trajectories() {
-        match publish_logged(b.lcm, &channel, &m) {
-            Ok(()) => sent.push(m.arm.clone()),
+        let arm = m.arm.clone();
+        match publish_command(b, &arm, &channel, m) {
+            Ok(()) => sent.push(arm),
             Err(e) => {
                 unsent = Some(format!("the trajectory could not be sent: {e}"));
                 break;
@@ -263,7 +279,8 @@ pub fn execute(
         if let Some(t) = monitor.bridge_time() {
             let mut unsent = None;
             for (channel, cmd) in dispatch.due(t) {
-                if let Err(e) = publish_logged(b.lcm, &channel, &cmd) {
+                let arm = cmd.arm.clone();
+                if let Err(e) = publish_command(b, &arm, &channel, cmd) {
                     unsent = Some(format!("a gripper command could not be sent: {e}"));
                     break;
                 }

@@ -53,6 +53,7 @@ use tma_bus::runtime::Component;
 use tma_bus::{BusError, Lcm, Received};
 use tma_cell::Cell;
 use tma_lcmtypes::{channels, tma};
+use tma_auth::{Signer, Verifier};
 
 /// How the GMP process talks to its peers.
 #[derive(Clone, Debug)]
@@ -62,6 +63,18 @@ pub struct NodeConfig {
     /// Execution: bridge timeout, tracking tolerance, lead (the dwells are
     /// the cell file's, [`Dwells::from_cell`]).
     pub exec: ExecOptions,
+    /// The task planner's process name: a task request must name its session.
+    pub task_planner: String,
+}
+
+/// How the GMP authenticates: it checks task requests and signs what it
+/// sends the bridges.
+#[derive(Debug)]
+pub struct NodeAuth {
+    /// Checks `TMA_TASK_REQUEST` (for the task planner's session).
+    pub requests: Verifier,
+    /// Signs trajectories and gripper commands.
+    pub signer: Signer,
 }
 
 /// Tasks kept at most (the oldest is forgotten first).
@@ -155,7 +168,12 @@ fn bridges_ready(
 }
 
 /// Serves until the component is asked to stop.
-pub fn run(comp: &mut Component, cell: &Cell, config: &NodeConfig) -> Result<(), BusError> {
+pub fn run(
+    comp: &mut Component,
+    cell: &Cell,
+    config: &NodeConfig,
+    mut auth: NodeAuth,
+) -> Result<(), BusError> {
     let bus = BusPlanner::new(cell, comp.lcm.url(), config.plan_timeout)?;
     let requests = comp
         .lcm
@@ -184,6 +202,15 @@ pub fn run(comp: &mut Component, cell: &Cell, config: &NodeConfig) -> Result<(),
         inboxes.drain(&mut readiness);
         for r in requests.try_iter() {
             let id = r.msg.request_id;
+            let session = readiness.session_of(&config.task_planner);
+            if let Err(e) = auth.requests.check(&r.msg, session) {
+                // The task planner answers it; a live task of this id stays.
+                tracing::warn!(request_id = id, "task request refused: {e}");
+                if !tasks.contains_key(&id) {
+                    refused.insert(id, format!("task request refused: {e}"));
+                }
+                continue;
+            }
             let spec = match parse_task(cell, &r.msg) {
                 Ok(spec) => spec,
                 Err(e) => {
@@ -263,6 +290,7 @@ pub fn run(comp: &mut Component, cell: &Cell, config: &NodeConfig) -> Result<(),
                     heartbeat: &inboxes.heartbeat,
                     readiness: &mut readiness,
                     stop: &stop,
+                    signer: &auth.signer,
                 };
                 final_sequence(&mut b, cell, task, &seq, &config.exec)?;
                 tasks.remove(&seq.request_id);

@@ -24,7 +24,7 @@ pub const MAX_PROCESSES: usize = 256;
 pub struct BridgeReadiness {
     arms: Vec<String>,
     status: HashMap<String, (Instant, tma::ArmStatus)>,
-    heartbeats: HashMap<String, (Instant, String)>,
+    heartbeats: HashMap<String, (Instant, tma::Heartbeat)>,
     listening_since: Instant,
 }
 
@@ -49,7 +49,7 @@ impl BridgeReadiness {
     /// Keeps `hb`'s state as its process's latest.
     pub fn on_heartbeat(&mut self, hb: &tma::Heartbeat, now: Instant) {
         if let Some(e) = self.heartbeats.get_mut(&hb.name) {
-            *e = (now, hb.state.clone());
+            *e = (now, hb.clone());
             return;
         }
         if self.heartbeats.len() >= MAX_PROCESSES {
@@ -62,8 +62,18 @@ impl BridgeReadiness {
                 self.heartbeats.remove(&oldest);
             }
         }
-        self.heartbeats
-            .insert(hb.name.clone(), (now, hb.state.clone()));
+        self.heartbeats.insert(hb.name.clone(), (now, hb.clone()));
+    }
+
+    /// The session of process `name` by its latest heartbeat (0: not heard),
+    /// which a command to it must name.
+    pub fn session_of(&self, name: &str) -> i64 {
+        self.heartbeats.get(name).map_or(0, |(_, hb)| hb.session)
+    }
+
+    /// The session of `arm`'s bridge by its latest status (0: not heard).
+    pub fn bridge_session(&self, arm: &str) -> i64 {
+        self.status.get(arm).map_or(0, |(_, st)| st.session)
     }
 
     /// The latest status of `arm` and when it came.
@@ -117,8 +127,8 @@ impl BridgeReadiness {
         let mut waiting: Vec<(&String, &String)> = self
             .heartbeats
             .iter()
-            .filter(|(_, (at, state))| fresh(at) && says_not_ready(state))
-            .map(|(name, (_, state))| (name, state))
+            .filter(|(_, (at, hb))| fresh(at) && says_not_ready(&hb.state))
+            .map(|(name, (_, hb))| (name, &hb.state))
             .collect();
         waiting.sort();
         for (name, state) in waiting {
@@ -286,6 +296,6 @@ mod tests {
         // A known name updates in place.
         r.on_heartbeat(&beat("p100", "ready"), t0 + T);
         assert_eq!(r.processes(), MAX_PROCESSES);
-        assert_eq!(r.heartbeats["p100"].1, "ready");
+        assert_eq!(r.heartbeats["p100"].1.state, "ready");
     }
 }
