@@ -7,6 +7,9 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 use tma_bus::Lcm;
+use crate::signing::{self, Addressee};
+use tma_lcmtypes::channels;
+use tma_lcmtypes::tma::{ArmStatus, Heartbeat};
 use tma_lcmtypes::Message;
 
 /// One recorded message.
@@ -76,7 +79,7 @@ impl Recorder {
     /// cell's own senders do ([`crate::signing`]); [`Recorder::publish_unsigned`] does not.
     pub fn publish<M: Message>(&self, channel: &str, msg: &M) {
         let bytes = msg.encode().unwrap_or_else(|e| panic!("encode: {e}"));
-        for b in crate::signing::signed(self, channel, bytes) {
+        for b in signing::signed(channel, bytes, |a| self.sessions(a)) {
             self.publish_raw(channel, &b);
         }
     }
@@ -86,6 +89,51 @@ impl Recorder {
         self.publisher
             .publish(channel, msg)
             .unwrap_or_else(|e| panic!("publish: {e}"))
+    }
+
+    /// The sessions a command to `a` names, waiting up to
+    /// [`signing::SESSION_WAIT`] for one to be heard (none: empty).
+    pub fn sessions(&self, a: &Addressee) -> Vec<i64> {
+        signing::wait_for(|| {
+            let found: Vec<i64> = match a {
+                Addressee::Arm(arm) => self.bridge_session(arm).into_iter().collect(),
+                Addressee::Bridges => {
+                    let mut all: Vec<i64> = channels::ARMS
+                        .iter()
+                        .filter_map(|arm| self.bridge_session(arm))
+                        .collect();
+                    all.sort();
+                    all.dedup();
+                    all
+                }
+                Addressee::TaskPlanner => self.process_session("task-planner").into_iter().collect(),
+            };
+            Some(found).filter(|f| !f.is_empty())
+        })
+        .unwrap_or_default()
+    }
+
+    /// The latest session of `arm`'s bridge in its `ARM_STATUS_<ARM>`.
+    pub fn bridge_session(&self, arm: &str) -> Option<i64> {
+        let ch = channels::arm_status(arm);
+        self.latest(|r| {
+            (r.channel == ch)
+                .then(|| ArmStatus::decode(&r.data).ok())
+                .flatten()
+                .map(|s| s.session)
+                .filter(|s| *s != 0)
+        })
+    }
+
+    /// The latest session of a process whose name contains `part`.
+    pub fn process_session(&self, part: &str) -> Option<i64> {
+        self.latest(|r| {
+            (r.channel == channels::HEARTBEAT)
+                .then(|| Heartbeat::decode(&r.data).ok())
+                .flatten()
+                .filter(|h| h.name.contains(part) && h.session != 0)
+                .map(|h| h.session)
+        })
     }
 
     /// The first `Some` of `f` over the recorded messages, newest first.

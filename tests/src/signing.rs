@@ -2,13 +2,12 @@
 //! `tma run` and the GMP sign theirs (`tma_auth`): every child the harness
 //! starts reads the same key file (`TMA_KEY_FILE`).
 
-use crate::Recorder;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 use tma_auth::{Key, Signed, Signer};
-use tma_lcmtypes::tma::{ArmStatus, Estop, GripperCommand, Heartbeat, JointTrajectory, TaskRequest};
-use tma_lcmtypes::{channels, Message};
+use tma_lcmtypes::tma::{Estop, GripperCommand, JointTrajectory, TaskRequest};
+use tma_lcmtypes::channels;
 
 /// How long a command waits for its addressee's session to be heard.
 pub const SESSION_WAIT: Duration = Duration::from_secs(5);
@@ -36,42 +35,19 @@ pub fn signer() -> &'static Signer {
     S.get_or_init(|| Signer::new(key(), "test-harness"))
 }
 
-/// The latest session of `arm`'s bridge in its `ARM_STATUS_<ARM>`.
-pub fn bridge_session(bus: &Recorder, arm: &str) -> Option<i64> {
-    let ch = channels::arm_status(arm);
-    bus.latest(|r| {
-        (r.channel == ch)
-            .then(|| ArmStatus::decode(&r.data).ok())
-            .flatten()
-            .map(|s| s.session)
-    })
-}
-
-/// The latest sessions of every bridge heard (one per distinct `ARM_STATUS` session).
-fn bridge_sessions(bus: &Recorder) -> Vec<i64> {
-    let mut out: Vec<i64> = channels::ARMS
-        .iter()
-        .filter_map(|a| bridge_session(bus, a))
-        .filter(|s| *s != 0)
-        .collect();
-    out.sort();
-    out.dedup();
-    out
-}
-
-/// The latest session of a process whose name contains `part`.
-pub fn process_session(bus: &Recorder, part: &str) -> Option<i64> {
-    bus.latest(|r| {
-        (r.channel == channels::HEARTBEAT)
-            .then(|| Heartbeat::decode(&r.data).ok())
-            .flatten()
-            .filter(|h| h.name.contains(part) && h.session != 0)
-            .map(|h| h.session)
-    })
+/// Whom a command is for, to look its session up.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Addressee {
+    /// The bridge of this arm (trajectories, gripper commands).
+    Arm(String),
+    /// Every bridge (an e-stop): one message per session.
+    Bridges,
+    /// The task planner (a task request).
+    TaskPlanner,
 }
 
 /// Waits up to [`SESSION_WAIT`] for `find` to say something.
-fn wait_for<T>(mut find: impl FnMut() -> Option<T>) -> Option<T> {
+pub fn wait_for<T>(mut find: impl FnMut() -> Option<T>) -> Option<T> {
     let end = Instant::now() + SESSION_WAIT;
     loop {
         if let Some(x) = find() {
@@ -94,28 +70,30 @@ fn sign<M: Signed>(bytes: &[u8], session: i64) -> Option<Vec<u8>> {
 }
 
 /// `bytes` on `channel` as the cell's senders would send them: a command
-/// signed for its addressee's session (each bridge's for an e-stop, so one
-/// message per bridge), anything else (or a command already signed, or one
-/// that does not decode) as it is.
-pub fn signed(bus: &Recorder, channel: &str, bytes: Vec<u8>) -> Vec<Vec<u8>> {
-    let arm_session = |prefix: &str| {
-        let arm = channel[prefix.len()..].to_lowercase();
-        wait_for(|| bridge_session(bus, &arm).filter(|s| *s != 0)).unwrap_or(0)
-    };
+/// signed for the sessions `sessions` gives its addressee (each bridge's for
+/// an e-stop, so one message per bridge), anything else (or a command
+/// already signed, or one that does not decode) as it is.
+pub fn signed(
+    channel: &str,
+    bytes: Vec<u8>,
+    sessions: impl Fn(&Addressee) -> Vec<i64>,
+) -> Vec<Vec<u8>> {
+    let arm = |prefix: &str| Addressee::Arm(channel[prefix.len()..].to_lowercase());
+    let first = |a: &Addressee| sessions(a).first().copied().unwrap_or(0);
     let out = if channel.starts_with("ARM_TRAJECTORY_") {
-        sign::<JointTrajectory>(&bytes, arm_session("ARM_TRAJECTORY_")).map(|b| vec![b])
+        sign::<JointTrajectory>(&bytes, first(&arm("ARM_TRAJECTORY_"))).map(|b| vec![b])
     } else if channel.starts_with("GRIPPER_COMMAND_") {
-        sign::<GripperCommand>(&bytes, arm_session("GRIPPER_COMMAND_")).map(|b| vec![b])
+        sign::<GripperCommand>(&bytes, first(&arm("GRIPPER_COMMAND_"))).map(|b| vec![b])
     } else if channel == channels::ESTOP {
-        let sessions = wait_for(|| Some(bridge_sessions(bus)).filter(|s| !s.is_empty()));
-        let sessions = sessions.unwrap_or_else(|| vec![0]);
-        sessions
-            .into_iter()
+        let mut all = sessions(&Addressee::Bridges);
+        if all.is_empty() {
+            all.push(0);
+        }
+        all.into_iter()
             .map(|s| sign::<Estop>(&bytes, s))
             .collect::<Option<Vec<_>>>()
     } else if channel == channels::TASK_REQUEST {
-        let s = wait_for(|| process_session(bus, "task-planner")).unwrap_or(0);
-        sign::<TaskRequest>(&bytes, s).map(|b| vec![b])
+        sign::<TaskRequest>(&bytes, first(&Addressee::TaskPlanner)).map(|b| vec![b])
     } else {
         None
     };

@@ -11,26 +11,44 @@
 //! tolerance of the plan throughout (its monitor fails the task otherwise;
 //! the worst error is reported and bounded here).
 //!
+//! The coordinated run is recorded by `lcm-logger`; then a fresh hardware
+//! cell (new driver emulator, grippers and bridge) starts on the same URL
+//! and `lcm-logplayer` plays the log's command channels onto it: the arms
+//! do not move, and every trajectory and gripper command is refused as
+//! `replayed` (signed for the old bridge's session), not for a stale start
+//! time or a start pose away from the arm.
+//!
 //! Real-time tests, one at a time (about a minute each).
 
 use serde_json::Value;
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use tma_integration_tests::realtime::one_at_a_time;
-use tma_integration_tests::{unique_url, Processes, Recorder};
+use tma_integration_tests::{hw, lcm_log, log_dir, unique_url, Processes, Recorder};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
-use tma_lcmtypes::tma::TaskStatus;
+use tma_lcmtypes::tma::{ArmStatus, Heartbeat, TaskStatus};
 
 fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
+/// Replayed onto a fresh cell: the channels that command.
+const COMMANDS: &str = "^(ARM_TRAJECTORY_.*|GRIPPER_COMMAND_.*|TMA_ESTOP|TMA_TASK_REQUEST)$";
+
 fn rehearse(strategy: &str) {
+    rehearse_and(strategy, false);
+}
+
+fn rehearse_and(strategy: &str, replay: bool) {
     let _rt = one_at_a_time();
     let url = unique_url();
     let mut procs = Processes::new(&format!("rehearsal_{strategy}"), &url);
     let bus = Recorder::start(&url);
+    let log = log_dir(&format!("rehearsal_{strategy}")).join("run.lcmlog");
+    if replay {
+        start_logger(&mut procs, &bus, &url, &log);
+    }
     let args = [
         "run",
         "--launch",
@@ -115,11 +133,70 @@ fn rehearse(strategy: &str) {
         worst_step * 100.0,
         commands.len()
     );
+    if replay {
+        replay_onto_a_fresh_cell(&mut procs, &bus, &url, &log);
+    }
 }
 
 #[test]
-fn coordinated_on_the_hardware_bridge() {
-    rehearse("coordinated");
+fn coordinated_on_the_hardware_bridge_then_its_log_replayed_onto_a_fresh_cell() {
+    rehearse_and("coordinated", true);
+}
+
+/// `lcm-logger` on `url` into `log`, once it is seen to record.
+fn start_logger(procs: &mut Processes, bus: &Recorder, url: &str, log: &Path) {
+    let path = log.display().to_string();
+    procs.spawn_program("logger", "lcm-logger", &["-f", &format!("--lcm-url={url}"), &path]);
+    let probe = Heartbeat {
+        name: "probe".into(),
+        ..Default::default()
+    };
+    let end = Instant::now() + Duration::from_secs(20);
+    while !lcm_log::read(log).is_ok_and(|ev| ev.iter().any(|e| e.channel == "PROBE")) {
+        assert!(Instant::now() < end, "lcm-logger never logged: {}", procs.stderr_of("logger"));
+        bus.publish("PROBE", &probe);
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// Stops the logger, starts a fresh hardware cell on the URL and plays the
+/// log's commands onto it (see the module docs).
+fn replay_onto_a_fresh_cell(procs: &mut Processes, bus: &Recorder, url: &str, log: &Path) {
+    assert_eq!(procs.stop("logger", Duration::from_secs(10)), Some(0));
+    let events = lcm_log::read(log).expect("the run's log");
+    let commands: Vec<_> = events
+        .iter()
+        .filter(|e| e.channel.starts_with("ARM_TRAJECTORY_") || e.channel.starts_with("GRIPPER_COMMAND_"))
+        .collect();
+    assert!(commands.len() >= 10, "{} commands logged", commands.len());
+    hw::emulated_cell(procs, bus, &[]);
+    let before = bus
+        .wait_for::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(10), |s| s.num_joints == 7)
+        .expect("the fresh bridge's status");
+    bus.clear();
+    let path = log.display().to_string();
+    procs.spawn_program("player", "lcm-logplayer", &["-s", "20", "-e", COMMANDS, "-l", url, &path]);
+    assert_eq!(procs.wait_exit("player", Duration::from_secs(60)), Some(0), "{}", procs.stderr_of("player"));
+    let trajectories = commands.iter().filter(|e| e.channel.starts_with("ARM_TRAJECTORY_")).count() as i32;
+    let grippers = commands.len() as i32 - trajectories;
+    let all = bus.wait_for::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(10), |s| {
+        s.refused_replayed >= trajectories + grippers
+    });
+    let bridge_log = procs.stderr_of("bridge");
+    let all = all.unwrap_or_else(|| panic!("not every command refused as replayed: {bridge_log}"));
+    assert_eq!(all.refused_replayed, trajectories + grippers, "{bridge_log}");
+    assert_eq!((all.refused_unsigned, all.refused_forged), (0, 0));
+    assert!(!bridge_log.contains("trajectory accepted"), "{bridge_log}");
+    assert!(bridge_log.contains("replayed: for session"), "{bridge_log}");
+    assert!(!bridge_log.contains("start_utime"), "refused for its clock, not as replayed: {bridge_log}");
+    for s in bus.decoded::<LcmtIiwaStatus>("IIWA_STATUS") {
+        for (a, b) in s.joint_position_measured.iter().zip(&before.position) {
+            assert!((a - b).abs() < 1e-3, "an arm moved: {a} vs {b}");
+        }
+    }
+    eprintln!(
+        "replayed {trajectories} trajectories and {grippers} gripper commands onto a fresh cell: all refused as replayed"
+    );
 }
 
 #[test]

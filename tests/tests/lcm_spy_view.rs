@@ -27,6 +27,7 @@ fn lcm_spy_decodes_every_type_rust_publishes() {
         &mut rng,
         tma::ArmSequence,
         tma::ArmStatus,
+        tma::Auth,
         tma::CellState,
         tma::Conflict,
         tma::Contact,
