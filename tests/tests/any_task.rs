@@ -406,12 +406,14 @@ bin = "tma-task-planner"
 [[process]]
 name = "global-motion-planner"
 bin = "tma-global-motion-planner"
-args = ["--models", "{p}"]
+args = ["--models", "{p}", "--task-planner-name", "task-planner",
+        "--peers", "task-planner,motion-planner-left,motion-planner-right"]
 
 [[process]]
 name = "sim-bridge"
 bin = "tma-sim-bridge"
-args = ["--speed", "max", "--gmp-name", "global-motion-planner", "--models", "{s}"]
+args = ["--speed", "max", "--gmp-name", "global-motion-planner",
+        "--task-planner-name", "task-planner", "--models", "{s}"]
 bridge = "sim"
 ready = true
 "#
@@ -471,6 +473,7 @@ fn a_task_after_an_edit_of_the_cell_file_runs_on_the_edited_cell() {
     assert!(
         control.code != Some(0)
             && r["state"] == "failed"
+            && !r["error"].as_str().unwrap_or("").contains("refused")
             && r["pieces_placed"].as_u64() < r["pieces_total"].as_u64(),
         "MuJoCo on the unedited cell under planners of the edited one should fail with pieces \
          not placed; got exit {:?}: {r}\n{}",

@@ -14,6 +14,10 @@ use tma_wire::readiness;
 /// A process whose last heartbeat is older than this is taken for dead.
 pub const HEARTBEAT_SILENCE: Duration = Duration::from_secs(5);
 
+/// During a task, a process silent this long is lost (as the bridges judge
+/// the GMP and the GMP its planners): five missed heartbeats.
+pub const LOST_DURING_TASK: Duration = Duration::from_secs(1);
+
 /// The latest heartbeat of each process: when it came and its state.
 pub type Beats = HashMap<String, (Instant, String)>;
 

@@ -36,6 +36,17 @@ struct Args {
     /// Largest joint distance from the plan at the same bridge time, rad
     #[arg(long, default_value_t = 0.1)]
     tracking_tolerance_rad: f64,
+    /// Peers whose loss (a heartbeat heard, then silent for --peer-timeout-s
+    /// or `stopped`) stops execution and holds the arms, comma-separated
+    #[arg(
+        long,
+        default_value = "tma-task-planner,tma-motion-planner-left,tma-motion-planner-right",
+        value_delimiter = ','
+    )]
+    peers: Vec<String>,
+    /// Seconds (wall) of a peer's heartbeat silence after which it is lost
+    #[arg(long, default_value_t = 1.0)]
+    peer_timeout_s: f64,
     /// The task planner's process name: task requests must name its session
     #[arg(long, default_value = TASK_PLANNER_NAME)]
     task_planner_name: String,
@@ -87,6 +98,8 @@ fn main() -> anyhow::Result<()> {
                 "tracking-tolerance-rad",
                 args.tracking_tolerance_rad,
             )?,
+            peers: args.peers.clone(),
+            peer_timeout: Duration::from_secs_f64(positive("peer-timeout-s", args.peer_timeout_s)?),
             ..ExecOptions::default()
         },
         task_planner: args.task_planner_name.clone(),

@@ -8,7 +8,7 @@
 //! sim bridge a task the GMP reports done fails when MuJoCo has a piece off
 //! its place pose or saw an unplanned contact with a piece.
 
-use crate::cell_ready::{alive, blockers, Beats, HEARTBEAT_SILENCE};
+use crate::cell_ready::{alive, blockers, Beats, LOST_DURING_TASK};
 use tma_auth::{Sessions, Signer};
 use crate::launch::{Launch, LaunchError, ProcessSpec};
 use crate::run::report::Report;
@@ -240,6 +240,9 @@ pub fn run(
     }
     let sent = Instant::now();
     lcm.publish(channels::TASK_REQUEST, &request)?;
+    // The cell as the task found it: a process that comes back with another
+    // session died during the task (and was started again).
+    let at_start = sessions.clone();
     let mut done_at: Option<Instant> = None;
     loop {
         lcm.handle_timeout(Duration::from_millis(20))?;
@@ -306,17 +309,29 @@ pub fn run(
             .filter(|n| {
                 beats
                     .get(*n)
-                    .is_none_or(|(at, s)| at.elapsed() > HEARTBEAT_SILENCE || !alive(s))
+                    .is_none_or(|(at, s)| at.elapsed() > LOST_DURING_TASK || !alive(s))
             })
             .cloned()
             .collect();
+        let restarted: Vec<&String> = config
+            .expect
+            .iter()
+            .filter(|n| at_start.of(n) != 0 && sessions.of(n) != at_start.of(n))
+            .collect();
+        if let Some(n) = restarted.first() {
+            return end(
+                "process_died",
+                format!("{n} died during the task and was started again (a new session)"),
+                &watch,
+            );
+        }
         if !silent.is_empty() {
             return end(
                 "process_died",
                 format!(
                     "no live heartbeat from {} for {:.0} s: it stopped or hangs",
                     silent.join(", "),
-                    HEARTBEAT_SILENCE.as_secs_f64()
+                    LOST_DURING_TASK.as_secs_f64()
                 ),
                 &watch,
             );

@@ -37,7 +37,7 @@ use tma_lcmtypes::{channels, tma};
 use tma_auth::{Signed, Signer};
 
 /// How execution is run and watched.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ExecOptions {
     /// `ARM_STATUS_<ARM>` silent this long (wall) is a dead bridge.
     pub bridge_timeout: Duration,
@@ -47,6 +47,12 @@ pub struct ExecOptions {
     pub lead_s: f64,
     /// How often progress is published (wall).
     pub progress_every: Duration,
+    /// The peers (process names) whose loss stops execution: the task
+    /// planner and the motion planners.
+    pub peers: Vec<String>,
+    /// A peer once heard and then silent this long (wall), or saying
+    /// `stopped`, is lost.
+    pub peer_timeout: Duration,
 }
 
 impl Default for ExecOptions {
@@ -56,6 +62,8 @@ impl Default for ExecOptions {
             tracking_tolerance_rad: 0.1,
             lead_s: 0.5,
             progress_every: Duration::from_millis(500),
+            peers: Vec::new(),
+            peer_timeout: Duration::from_secs(1),
         }
     }
 }
@@ -249,6 +257,9 @@ pub fn execute(
         makespan_s = plan.makespan_s(),
         "dispatched"
     );
+    // The planners as they were at dispatch: one that dies, or dies and is
+    // started again, stops the task.
+    let peers = b.readiness.peer_sessions(&opts.peers);
     // The first report goes out on the first pass: EXECUTING from dispatch.
     let mut last_report: Option<Instant> = None;
     let mut finished_at: Option<Instant> = None;
@@ -275,6 +286,9 @@ pub fn execute(
         }
         if let Some(f) = failed.or_else(|| monitor.check_silence(now).err()) {
             break Some(f.to_string());
+        }
+        if let Some(lost) = b.readiness.lost_peer(&peers, now, opts.peer_timeout) {
+            break Some(format!("{lost}: the task stops and the arms hold"));
         }
         if let Some(t) = monitor.bridge_time() {
             let mut unsent = None;

@@ -65,6 +65,37 @@ impl BridgeReadiness {
         self.heartbeats.insert(hb.name.clone(), (now, hb.clone()));
     }
 
+    /// The sessions of `peers` now (0 for one not heard), to tell later
+    /// whether one was restarted.
+    pub fn peer_sessions(&self, peers: &[String]) -> Vec<(String, i64)> {
+        peers.iter().map(|p| (p.clone(), self.session_of(p))).collect()
+    }
+
+    /// The first of `peers` (with their sessions when watching began) that
+    /// is now lost: its last heartbeat said `stopped`, it has been silent
+    /// for longer than `timeout`, or it speaks with another session (it died
+    /// and was started again); why, naming it. A peer never heard is not
+    /// lost (a cell without it).
+    pub fn lost_peer(&self, peers: &[(String, i64)], now: Instant, timeout: Duration) -> Option<String> {
+        peers.iter().find_map(|(p, session)| {
+            let (at, hb) = self.heartbeats.get(p)?;
+            let silent = now.saturating_duration_since(*at);
+            if hb.state == "stopped" {
+                Some(format!("{p} stopped"))
+            } else if *session != 0 && hb.session != *session {
+                Some(format!("{p} died and was started again (a new session)"))
+            } else if silent > timeout {
+                Some(format!(
+                    "lost {p}: no heartbeat for {:.2} s (timeout {:.2} s)",
+                    silent.as_secs_f64(),
+                    timeout.as_secs_f64()
+                ))
+            } else {
+                None
+            }
+        })
+    }
+
     /// The session of process `name` by its latest heartbeat (0: not heard),
     /// which a command to it must name.
     pub fn session_of(&self, name: &str) -> i64 {
@@ -278,6 +309,39 @@ mod tests {
         assert_eq!(r.check(&arms()[..1], t0, T), Ok(()));
         r.on_arm_status(status("third", tma::ArmStatus::STATE_HOLDING, 0, ""), t0);
         assert!(r.latest("third").is_none());
+    }
+
+    #[test]
+    fn a_peer_is_lost_when_it_stops_falls_silent_or_restarts_never_before_it_was_heard() {
+        let t0 = Instant::now();
+        let mut r = BridgeReadiness::new(&["left".to_string()], t0);
+        let names = vec!["tp".to_string(), "mp".to_string()];
+        let timeout = Duration::from_secs(1);
+        assert_eq!(r.lost_peer(&r.peer_sessions(&names), t0, timeout), None, "never heard");
+        let hb = |name: &str, state: &str, session: i64| tma::Heartbeat {
+            name: name.into(),
+            state: state.into(),
+            session,
+            ..Default::default()
+        };
+        r.on_heartbeat(&hb("tp", "ready", 1), t0);
+        r.on_heartbeat(&hb("mp", "ready", 2), t0);
+        let peers = r.peer_sessions(&names);
+        let at = |ms| t0 + Duration::from_millis(ms);
+        assert_eq!(r.lost_peer(&peers, at(900), timeout), None);
+        let lost = r.lost_peer(&peers, at(1100), timeout);
+        assert!(
+            lost.as_deref().is_some_and(|l| l.starts_with("lost tp: no heartbeat for 1.10 s")),
+            "{lost:?}"
+        );
+        r.on_heartbeat(&hb("tp", "ready", 1), at(1100));
+        r.on_heartbeat(&hb("mp", "ready", 3), at(1100));
+        assert_eq!(
+            r.lost_peer(&peers, at(1200), timeout).as_deref(),
+            Some("mp died and was started again (a new session)")
+        );
+        r.on_heartbeat(&hb("mp", "stopped", 2), at(1200));
+        assert_eq!(r.lost_peer(&peers, at(1200), timeout).as_deref(), Some("mp stopped"));
     }
 
     #[test]

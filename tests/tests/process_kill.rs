@@ -1,0 +1,207 @@
+//! Processes killed mid-task with SIGKILL, on a cell started by `tma
+//! launch` from `launch/cell.toml` (its sim bridge at twice real time, so a
+//! one-piece task executes for a few seconds), each task sent by `tma run
+//! --attach`:
+//!
+//! * a motion planner, then the task planner, killed while the arms move:
+//!   the GMP names it lost within its 1 s peer timeout and fails the task,
+//!   both arms come to rest (the GMP's hold), nothing is commanded after the
+//!   failure, `tma run` ends failed naming it; `tma launch` starts it again
+//!   (`restart = true`); the arms are brought back to where the task found
+//!   them (as an operator would: the plan starts there), and the same task
+//!   sent again is done;
+//! * the sim bridge killed while the arms move: `tma run` names it within
+//!   1 s (its heartbeat), and the GMP fails the task when its statuses stop.
+//!
+//! The GMP killed mid-task (both bridges hold within 1.5 s) is
+//! `hw_safety.rs` and `sim_bridge_safety.rs`. Real time: one at a time.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+use tma_integration_tests::realtime::one_at_a_time;
+use tma_integration_tests::{hw, log_dir, unique_url, Processes, Recorder};
+use tma_lcmtypes::channels;
+use tma_lcmtypes::tma::{ArmStatus, Heartbeat, TaskStatus};
+
+const LONG: Duration = Duration::from_secs(60);
+
+fn root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+}
+
+/// `launch/cell.toml` with its sim bridge at twice real time.
+fn launch_file(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("launch/cell.toml")).expect("launch/cell.toml");
+    let fast = text.replace(r#""--speed", "max""#, r#""--speed", "2""#);
+    assert_ne!(fast, text, "launch/cell.toml's sim bridge has no --speed max");
+    let p = dir.join("cell-x2.toml");
+    std::fs::write(&p, fast).expect("write the launch file");
+    p
+}
+
+/// The latest heartbeat of `name`.
+fn heartbeat(bus: &Recorder, name: &str) -> Option<Heartbeat> {
+    bus.decoded::<Heartbeat>(channels::HEARTBEAT)
+        .into_iter()
+        .rev()
+        .find(|h| h.name == name)
+}
+
+/// Starts `tma run --attach` for a one-piece task (seed 5, coordinated).
+fn send_task(procs: &mut Processes, launch: &Path, label: &str) {
+    let l = launch.display().to_string();
+    let args = [
+        "run", "--attach", "--launch", &l, "--pieces", "1", "--seed", "5", "--strategy",
+        "coordinated", "--timeout-s", "120",
+    ];
+    procs.spawn_in(&root(), label, "tma", &args);
+}
+
+/// `tma run`'s exit code and JSON report.
+fn report(procs: &mut Processes, label: &str) -> (Option<i32>, Value) {
+    let code = procs.wait_exit(label, Duration::from_secs(150));
+    let out = procs.stdout_of(label);
+    let r = out
+        .lines()
+        .last()
+        .and_then(|l| serde_json::from_str(l).ok())
+        .unwrap_or_else(|| panic!("{label}: no JSON line (exit {code:?}): {}", procs.stderr_of(label)));
+    (code, r)
+}
+
+/// Waits for the arms to move under task execution, SIGKILLs `victim` (by
+/// the pid in its heartbeat) and returns when.
+fn kill_mid_task(bus: &Recorder, victim: &str) -> (Instant, i32) {
+    bus.wait_for::<TaskStatus>(channels::TASK_STATUS, LONG, |s| {
+        s.state == TaskStatus::STATE_EXECUTING && s.executed_s > 0.2
+    })
+    .expect("the task executing");
+    let pid = heartbeat(bus, victim).expect("the victim's heartbeat").pid;
+    // SAFETY: a plain kill(2) of a child of the launcher.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0, "kill {victim} ({pid})");
+    (Instant::now(), pid)
+}
+
+/// Both arms at rest (every joint below 1e-3 rad/s) in a status after `from`.
+fn arms_rest(bus: &Recorder) -> bool {
+    ["left", "right"].iter().all(|arm| {
+        bus.wait_for::<ArmStatus>(&channels::arm_status(arm), Duration::from_secs(3), |s| {
+            s.num_joints == 7 && s.velocity.iter().all(|v| v.abs() < 1e-3)
+        })
+        .is_some()
+    })
+}
+
+/// Every arm's measured joints now.
+fn positions(bus: &Recorder) -> Vec<(String, Vec<f64>)> {
+    ["left", "right"]
+        .iter()
+        .map(|arm| {
+            let s = bus
+                .wait_for::<ArmStatus>(&channels::arm_status(arm), LONG, |s| s.num_joints == 7)
+                .expect("an arm status");
+            (arm.to_string(), s.position)
+        })
+        .collect()
+}
+
+/// Brings every arm back to `home` in a 2 s move (signed by the harness).
+fn go_back(bus: &Recorder, home: &[(String, Vec<f64>)], id: i64) {
+    bus.clear();
+    for ((arm, from), (_, to)) in positions(bus).iter().zip(home) {
+        bus.publish(&channels::arm_trajectory(arm), &hw::segment(id, arm, from, to, 2.0, 0));
+    }
+    for (arm, to) in home {
+        let back = bus.wait_for::<ArmStatus>(&channels::arm_status(arm), LONG, |s| {
+            s.trajectory_id == id
+                && s.progress >= 1.0
+                && s.position.iter().zip(to).all(|(a, b)| (a - b).abs() < 1e-3)
+        });
+        assert!(back.is_some(), "{arm} did not go back");
+    }
+}
+
+/// A planner killed while the arms move: lost, held, failed, restarted, served.
+fn a_planner_dies(procs: &mut Processes, bus: &Recorder, launch: &Path, victim: &str) {
+    bus.clear();
+    let home = positions(bus);
+    send_task(procs, launch, &format!("run-{victim}"));
+    let (killed, pid) = kill_mid_task(bus, victim);
+    let failed = bus
+        .wait_for::<TaskStatus>(channels::TASK_STATUS, Duration::from_secs(5), |s| {
+            s.state == TaskStatus::STATE_FAILED
+        })
+        .unwrap_or_else(|| panic!("no FAILED after {victim} was killed"));
+    let detected = killed.elapsed();
+    assert!(failed.error.contains(victim), "{victim}: {}", failed.error);
+    let commands = bus.count("ARM_TRAJECTORY_LEFT")
+        + bus.count("ARM_TRAJECTORY_RIGHT")
+        + bus.count("GRIPPER_COMMAND_LEFT")
+        + bus.count("GRIPPER_COMMAND_RIGHT");
+    bus.clear();
+    assert!(arms_rest(bus), "{victim}: the arms did not come to rest");
+    std::thread::sleep(Duration::from_millis(500));
+    let after: usize = ["ARM_TRAJECTORY_LEFT", "ARM_TRAJECTORY_RIGHT", "GRIPPER_COMMAND_LEFT", "GRIPPER_COMMAND_RIGHT"]
+        .iter()
+        .map(|c| bus.count(c))
+        .sum();
+    assert_eq!(after, 0, "{victim}: commanded after the failure");
+    let (code, r) = report(procs, &format!("run-{victim}"));
+    assert_ne!(code, Some(0), "{r}");
+    assert!(r["error"].as_str().unwrap_or("").contains(victim), "{r}");
+    eprintln!(
+        "{victim} killed: FAILED after {:.2} s ({}), {commands} commands before it",
+        detected.as_secs_f64(),
+        failed.error
+    );
+    assert!(detected < Duration::from_millis(1600), "{victim}: detected after {detected:?}");
+
+    let back = bus.wait_for::<Heartbeat>(channels::HEARTBEAT, LONG, |h| {
+        h.name == victim && h.pid != pid && h.state == "ready"
+    });
+    assert!(back.is_some(), "tma launch did not restart {victim}");
+    go_back(bus, &home, 900 + victim.len() as i64);
+    send_task(procs, launch, &format!("again-{victim}"));
+    let (code, r) = report(procs, &format!("again-{victim}"));
+    assert_eq!(code, Some(0), "{victim} restarted, the task sent again: {r}");
+    assert_eq!(r["state"], "done", "{r}");
+}
+
+#[test]
+fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_bridge_is_named() {
+    let _rt = one_at_a_time();
+    let url = unique_url();
+    let mut procs = Processes::new("process_kill", &url);
+    let bus = Recorder::start(&url);
+    let launch = launch_file(&log_dir("process_kill"));
+    let l = launch.display().to_string();
+    procs.spawn_in(&root(), "launch", "tma", &["launch", &l]);
+    assert!(
+        bus.wait_heartbeat("sim-bridge", Some("ready"), LONG),
+        "the cell did not come up: {}",
+        procs.stderr_of("launch")
+    );
+    for victim in ["motion-planner-left", "task-planner"] {
+        a_planner_dies(&mut procs, &bus, &launch, victim);
+    }
+
+    bus.clear();
+    send_task(&mut procs, &launch, "run-bridge");
+    let (killed, _) = kill_mid_task(&bus, "sim-bridge");
+    let (code, r) = report(&mut procs, "run-bridge");
+    let named = killed.elapsed();
+    assert_ne!(code, Some(0), "{r}");
+    assert!(r["error"].as_str().unwrap_or("").contains("sim-bridge"), "{r}");
+    let gmp = bus.wait_for::<TaskStatus>(channels::TASK_STATUS, Duration::from_secs(5), |s| {
+        s.state == TaskStatus::STATE_FAILED
+    });
+    let gmp = gmp.expect("the GMP's FAILED once the bridge's statuses stopped");
+    eprintln!(
+        "sim-bridge killed: tma run ended after {:.2} s ({}); the GMP: {}",
+        named.as_secs_f64(),
+        r["error"],
+        gmp.error
+    );
+    assert!(named < Duration::from_millis(1600), "tma run named the bridge after {named:?}");
+}
