@@ -59,6 +59,9 @@ struct Args {
     /// checked with the cell's key (none: taken unverified)
     #[command(flatten)]
     auth: AuthArgs,
+    /// Refuse unsigned commands too, as the hardware bridge does
+    #[arg(long, conflicts_with = "insecure")]
+    require_auth: bool,
     /// The task planner's name: a followed task request must name its session
     #[arg(long, default_value = TASK_PLANNER_NAME)]
     task_planner_name: String,
@@ -94,7 +97,12 @@ fn run(args: Args) -> anyhow::Result<()> {
         ),
         ..BridgeOptions::default()
     };
-    let auth = args.auth.verifier(Policy::AcceptUnsigned)?;
+    let policy = if args.require_auth {
+        Policy::Require
+    } else {
+        Policy::AcceptUnsigned
+    };
+    let auth = args.auth.verifier(policy)?;
     let mut bridge = SimBridge::new(sim, pieces, options).with_auth(CommandAuth::new(
         auth,
         comp.session(),
