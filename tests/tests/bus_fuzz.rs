@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 use tma_integration_tests::realtime::one_at_a_time;
 use tma_integration_tests::{log_dir, unique_url, Processes, Recorder};
 use tma_lcmtypes::channels;
+use tma_lcmtypes::wire::Rng;
 use tma_lcmtypes::tma::{ArmStatus, Estop, Heartbeat};
 
 const NAMES: [&str; 5] = [
@@ -40,38 +41,26 @@ fn launch_file(dir: &Path) -> PathBuf {
     p
 }
 
-/// SplitMix64: a seeded stream, so a failure repeats.
-struct Mix(u64);
-
-impl Mix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
+/// Uniform in 0..n (0 for n = 0) from the seeded stream, so a failure repeats.
+fn below(rng: &mut Rng, n: usize) -> usize {
+    (rng.next_u64() % n.max(1) as u64) as usize
 }
 
 /// `data` mangled one of four ways.
-fn mangle(rng: &mut Mix, data: &[u8]) -> Vec<u8> {
+fn mangle(rng: &mut Rng, data: &[u8]) -> Vec<u8> {
     let mut b = data.to_vec();
-    match rng.below(4) {
+    match below(rng, 4) {
         0 => {
-            for _ in 0..1 + rng.below(8) {
-                let i = rng.below(b.len());
+            for _ in 0..1 + below(rng, 8) {
+                let i = below(rng, b.len());
                 if let Some(x) = b.get_mut(i) {
-                    *x ^= 1 << rng.below(8);
+                    *x ^= 1 << below(rng, 8);
                 }
             }
         }
-        1 => b.truncate(rng.below(b.len())),
-        2 => b.extend((0..1 + rng.below(64)).map(|_| rng.next() as u8)),
-        _ => b.iter_mut().for_each(|x| *x = rng.next() as u8),
+        1 => b.truncate(below(rng, b.len())),
+        2 => b.extend((0..1 + below(rng, 64)).map(|_| rng.u8())),
+        _ => b.iter_mut().for_each(|x| *x = rng.u8()),
     }
     b
 }
@@ -116,7 +105,7 @@ fn a_mangled_replay_of_a_run_on_every_channel_leaves_every_process_serving() {
             v.push(m.data);
         }
     }
-    let mut rng = Mix(18);
+    let mut rng = Rng::new(18);
     let mut sent = 0;
     let started = Instant::now();
     // A command channel carries a handful per task: its messages are mangled
