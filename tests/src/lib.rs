@@ -7,6 +7,8 @@
 //!   fails; children also die with the test process via `PR_SET_PDEATHSIG`).
 //! * [`Recorder`]: records every message on the URL in a background thread,
 //!   and waits for heartbeats or any message a test expects.
+//! * [`launched`]: a cell from `tma launch` (a variant of `launch/cell.toml`)
+//!   and tasks sent to it with `tma run --attach`.
 //! * [`lcm_log`]: reads the log files `lcm-logger` writes.
 //! * [`cell_states`]: what `CELL_STATE` showed over a run.
 //! * [`cell_tasks`]: the GMP process tests' task requests and planner processes.
@@ -22,6 +24,7 @@
 pub mod cell_states;
 pub mod cell_tasks;
 pub mod hw;
+pub mod launched;
 pub mod lcm_log;
 pub mod moves;
 mod processes;

@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use tma_integration_tests::realtime::one_at_a_time;
-use tma_integration_tests::{log_dir, unique_url, Processes, Recorder};
+use tma_integration_tests::{launched, log_dir, unique_url, Processes, Recorder};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::wire::Rng;
 use tma_lcmtypes::tma::{ArmStatus, Estop, Heartbeat};
@@ -27,18 +27,10 @@ const NAMES: [&str; 5] = [
 /// Mangled messages at most per channel.
 const PER_CHANNEL: usize = 1500;
 
-fn root() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-}
-
 /// `launch/cell.toml` with the sim bridge requiring authentication.
 fn launch_file(dir: &Path) -> PathBuf {
-    let text = std::fs::read_to_string(root().join("launch/cell.toml")).expect("launch/cell.toml");
-    let strict = text.replace(r#""--speed", "max","#, r#""--speed", "max", "--require-auth","#);
-    assert_ne!(strict, text, "launch/cell.toml's sim bridge has no --speed max");
-    let p = dir.join("cell-strict.toml");
-    std::fs::write(&p, strict).expect("write the launch file");
-    p
+    let (from, to) = (r#""--speed", "max","#, r#""--speed", "max", "--require-auth","#);
+    launched::variant(dir, "cell-strict.toml", from, to)
 }
 
 /// Uniform in 0..n (0 for n = 0) from the seeded stream, so a failure repeats.
@@ -67,17 +59,8 @@ fn mangle(rng: &mut Rng, data: &[u8]) -> Vec<u8> {
 
 /// `tma run --attach` for a seeded 4-piece task; its exit code and report.
 fn task(procs: &mut Processes, launch: &Path, label: &str, seed: &str) -> (Option<i32>, Value) {
-    let l = launch.display().to_string();
-    let args = ["run", "--attach", "--launch", &l, "--seed", seed, "--timeout-s", "240"];
-    procs.spawn_in(&root(), label, "tma", &args);
-    let code = procs.wait_exit(label, Duration::from_secs(300));
-    let r = procs
-        .stdout_of(label)
-        .lines()
-        .last()
-        .and_then(|l| serde_json::from_str(l).ok())
-        .unwrap_or_else(|| panic!("{label}: no JSON line: {}", procs.stderr_of(label)));
-    (code, r)
+    launched::send(procs, launch, label, &["--seed", seed, "--timeout-s", "240"]);
+    launched::report(procs, label, Duration::from_secs(300))
 }
 
 #[test]
@@ -87,13 +70,7 @@ fn a_mangled_replay_of_a_run_on_every_channel_leaves_every_process_serving() {
     let mut procs = Processes::new("bus_fuzz", &url);
     let bus = Recorder::start(&url);
     let launch = launch_file(&log_dir("bus_fuzz"));
-    let l = launch.display().to_string();
-    procs.spawn_in(&root(), "launch", "tma", &["launch", &l]);
-    assert!(
-        bus.wait_heartbeat("sim-bridge", Some("ready"), Duration::from_secs(60)),
-        "the cell did not come up: {}",
-        procs.stderr_of("launch")
-    );
+    launched::launch(&mut procs, &bus, &launch);
     let (code, r) = task(&mut procs, &launch, "first", "1");
     assert_eq!(code, Some(0), "the first task: {r}");
 

@@ -20,24 +20,15 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use tma_integration_tests::realtime::one_at_a_time;
-use tma_integration_tests::{hw, log_dir, unique_url, Processes, Recorder};
+use tma_integration_tests::{hw, launched, log_dir, unique_url, Processes, Recorder};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::tma::{ArmStatus, Heartbeat, TaskStatus};
 
 const LONG: Duration = Duration::from_secs(60);
 
-fn root() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-}
-
 /// `launch/cell.toml` with its sim bridge at twice real time.
 fn launch_file(dir: &Path) -> PathBuf {
-    let text = std::fs::read_to_string(root().join("launch/cell.toml")).expect("launch/cell.toml");
-    let fast = text.replace(r#""--speed", "max""#, r#""--speed", "2""#);
-    assert_ne!(fast, text, "launch/cell.toml's sim bridge has no --speed max");
-    let p = dir.join("cell-x2.toml");
-    std::fs::write(&p, fast).expect("write the launch file");
-    p
+    launched::variant(dir, "cell-x2.toml", r#""--speed", "max""#, r#""--speed", "2""#)
 }
 
 /// The latest heartbeat of `name`.
@@ -50,24 +41,13 @@ fn heartbeat(bus: &Recorder, name: &str) -> Option<Heartbeat> {
 
 /// Starts `tma run --attach` for a one-piece task (seed 5, coordinated).
 fn send_task(procs: &mut Processes, launch: &Path, label: &str) {
-    let l = launch.display().to_string();
-    let args = [
-        "run", "--attach", "--launch", &l, "--pieces", "1", "--seed", "5", "--strategy",
-        "coordinated", "--timeout-s", "120",
-    ];
-    procs.spawn_in(&root(), label, "tma", &args);
+    let args = ["--pieces", "1", "--seed", "5", "--strategy", "coordinated", "--timeout-s", "120"];
+    launched::send(procs, launch, label, &args);
 }
 
 /// `tma run`'s exit code and JSON report.
 fn report(procs: &mut Processes, label: &str) -> (Option<i32>, Value) {
-    let code = procs.wait_exit(label, Duration::from_secs(150));
-    let out = procs.stdout_of(label);
-    let r = out
-        .lines()
-        .last()
-        .and_then(|l| serde_json::from_str(l).ok())
-        .unwrap_or_else(|| panic!("{label}: no JSON line (exit {code:?}): {}", procs.stderr_of(label)));
-    (code, r)
+    launched::report(procs, label, Duration::from_secs(150))
 }
 
 /// Waits for the arms to move under task execution, SIGKILLs `victim` (by
@@ -175,13 +155,7 @@ fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_br
     let mut procs = Processes::new("process_kill", &url);
     let bus = Recorder::start(&url);
     let launch = launch_file(&log_dir("process_kill"));
-    let l = launch.display().to_string();
-    procs.spawn_in(&root(), "launch", "tma", &["launch", &l]);
-    assert!(
-        bus.wait_heartbeat("sim-bridge", Some("ready"), LONG),
-        "the cell did not come up: {}",
-        procs.stderr_of("launch")
-    );
+    launched::launch(&mut procs, &bus, &launch);
     for victim in ["motion-planner-left", "task-planner"] {
         a_planner_dies(&mut procs, &bus, &launch, victim);
     }

@@ -20,6 +20,7 @@ use std::collections::HashMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicI64, Ordering};
+use std::sync::Arc;
 use tma_lcmtypes::tma;
 use tma_lcmtypes::Message;
 
@@ -346,6 +347,7 @@ pub struct Verifier {
     policy: Policy,
     last: HashMap<String, i64>,
     refused: Refusals,
+    shared: Option<Arc<AtomicI64>>,
 }
 
 impl Verifier {
@@ -356,7 +358,15 @@ impl Verifier {
             policy,
             last: HashMap::new(),
             refused: Refusals::default(),
+            shared: None,
         }
+    }
+
+    /// Also adds each refusal to `count` (the process's heartbeat counter,
+    /// `tma_bus::runtime::Component::refused_counter`).
+    pub fn share_count(mut self, count: Arc<AtomicI64>) -> Self {
+        self.shared = Some(count);
+        self
     }
 
     /// The counts of refusals so far.
@@ -379,6 +389,9 @@ impl Verifier {
             Err(AuthRefusal::Forged(_)) => self.refused.forged += 1,
             Err(AuthRefusal::Replayed(_)) => self.refused.replayed += 1,
             Ok(_) => {}
+        }
+        if let (Err(_), Some(c)) = (&r, &self.shared) {
+            c.fetch_add(1, Ordering::Relaxed);
         }
         r
     }

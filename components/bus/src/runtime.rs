@@ -5,7 +5,7 @@
 //! [`Component::spin`]; the same library runs in-process without any of this.
 
 use crate::lcm::{url_from_env, BusError, Lcm, Publisher};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI64, Ordering};
 use std::sync::{Arc, Mutex, Once};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
@@ -81,6 +81,7 @@ pub struct Component {
     pub lcm: Lcm,
     name: String,
     session: i64,
+    refused: Arc<AtomicI64>,
     state: Arc<Mutex<String>>,
     stop: Arc<AtomicBool>,
     heartbeat: Option<JoinHandle<()>>,
@@ -106,9 +107,15 @@ impl Component {
         let state = Arc::new(Mutex::new("starting".to_string()));
         let started = Instant::now();
         let session = new_session();
+        let refused = Arc::new(AtomicI64::new(0));
         let heartbeat = Some(spawn_heartbeat(
             lcm.publisher(),
-            (name.clone(), session),
+            Identity {
+                name: name.clone(),
+                session,
+                stats: lcm.stats(),
+                refused: refused.clone(),
+            },
             state.clone(),
             stop.clone(),
             started,
@@ -118,6 +125,7 @@ impl Component {
             lcm,
             name,
             session,
+            refused,
             state,
             stop,
             heartbeat,
@@ -134,6 +142,12 @@ impl Component {
     /// authenticated commands to this process must name it.
     pub fn session(&self) -> i64 {
         self.session
+    }
+
+    /// The count of refused commands the heartbeat reports: whoever checks
+    /// commands (`tma_auth::Verifier::share_count`) adds to it.
+    pub fn refused_counter(&self) -> Arc<AtomicI64> {
+        self.refused.clone()
     }
 
     /// Sets the state carried by the next heartbeats (`ready`, `planning`, …).
@@ -188,20 +202,30 @@ impl Drop for Component {
     }
 }
 
-fn heartbeat((name, session): &(String, i64), state: &str, started: Instant) -> Heartbeat {
+/// What every heartbeat of a process says besides its state.
+struct Identity {
+    name: String,
+    session: i64,
+    stats: Arc<crate::stats::Stats>,
+    refused: Arc<AtomicI64>,
+}
+
+fn heartbeat(who: &Identity, state: &str, started: Instant) -> Heartbeat {
     Heartbeat {
         utime: now_utime(),
-        name: name.to_string(),
+        name: who.name.clone(),
         state: state.to_string(),
         pid: std::process::id() as i32,
         uptime_s: started.elapsed().as_secs_f64(),
-        session: *session,
+        session: who.session,
+        undecodable: who.stats.undecodable_total() as i64,
+        refused: who.refused.load(Ordering::Relaxed),
     }
 }
 
 fn spawn_heartbeat(
     publisher: Publisher,
-    name: (String, i64),
+    name: Identity,
     state: Arc<Mutex<String>>,
     stop: Arc<AtomicBool>,
     started: Instant,

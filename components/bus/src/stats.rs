@@ -49,6 +49,12 @@ impl Stats {
         f(map.entry(channel.to_string()).or_default())
     }
 
+    /// Undecodable messages over every channel.
+    pub fn undecodable_total(&self) -> u64 {
+        let map = self.by_channel.lock().unwrap_or_else(|p| p.into_inner());
+        map.values().map(|c| c.undecodable).sum()
+    }
+
     /// The counts of one channel (zero when nothing arrived).
     pub fn channel(&self, channel: &str) -> ChannelCounts {
         let map = self.by_channel.lock().unwrap_or_else(|p| p.into_inner());

@@ -114,6 +114,7 @@ fn main() -> anyhow::Result<()> {
         .context("the global motion planner signs what it sends the bridges")?;
     let mut comp = Component::start(&args.common, "tma-global-motion-planner")?;
     let signer = Signer::new(key, comp.name());
+    let requests = requests.share_count(comp.refused_counter());
     run(&mut comp, &cell, &config, NodeAuth { requests, signer })?;
     Ok(())
 }

@@ -50,6 +50,7 @@ fn main() -> anyhow::Result<()> {
         .verifier(Policy::Require)
         .context("task requests must be authenticated unless --insecure")?;
     let mut comp = Component::start(&args.common, "tma-task-planner")?;
+    let auth = auth.share_count(comp.refused_counter());
     run(&mut comp, &config, auth)?;
     Ok(())
 }

@@ -117,7 +117,7 @@ fn main() -> anyhow::Result<()> {
     if a.auth.insecure {
         tracing::warn!("--insecure: unsigned commands are taken");
     }
-    let bridge = bridge.with_auth(auth, comp.session());
+    let bridge = bridge.with_auth(auth.share_count(comp.refused_counter()), comp.session());
     tracing::info!(
         status = %a.lcm_status_channel,
         command = %a.lcm_command_channel,

@@ -207,6 +207,8 @@ fn strings_are_nul_terminated_with_length_counting_the_nul() {
     want.extend_from_slice(&(-1i32).to_be_bytes());
     want.extend_from_slice(&1.5f64.to_be_bytes());
     want.extend_from_slice(&0i64.to_be_bytes()); // session
+    want.extend_from_slice(&0i64.to_be_bytes()); // undecodable
+    want.extend_from_slice(&0i64.to_be_bytes()); // refused
     assert_eq!(bytes, want);
 }
 

@@ -104,7 +104,7 @@ fn run(args: Args) -> anyhow::Result<()> {
     };
     let auth = args.auth.verifier(policy)?;
     let mut bridge = SimBridge::new(sim, pieces, options).with_auth(CommandAuth::new(
-        auth,
+        auth.share_count(comp.refused_counter()),
         comp.session(),
         &args.task_planner_name,
     ));
