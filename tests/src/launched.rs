@@ -11,12 +11,15 @@ pub fn root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
-/// `launch/cell.toml` with `from` replaced by `to`, written as `dir/name`;
-/// panics if `from` is not in it (the variant would be the original).
-pub fn variant(dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
-    let text = std::fs::read_to_string(root().join("launch/cell.toml")).expect("launch/cell.toml");
-    let changed = text.replace(from, to);
-    assert_ne!(changed, text, "launch/cell.toml has no {from}");
+/// `launch/cell.toml` with each `(from, to)` of `edits` replaced, written
+/// as `dir/name`; panics if a `from` is not in it.
+pub fn variant(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let mut changed =
+        std::fs::read_to_string(root().join("launch/cell.toml")).expect("launch/cell.toml");
+    for (from, to) in edits {
+        assert!(changed.contains(from), "launch/cell.toml has no {from}");
+        changed = changed.replace(from, to);
+    }
     let p = dir.join(name);
     std::fs::write(&p, changed).expect("write the launch file");
     p

@@ -47,7 +47,7 @@ fn a_task_is_done_under_a_flood_of_garbage_and_the_counts_show_it() {
     let mut procs = Processes::new("bus_flood", &url);
     let bus = Recorder::start(&url);
     let (from, to) = (r#""--speed", "max""#, r#""--speed", "2""#);
-    let launch = launched::variant(&log_dir("bus_flood"), "cell-x2.toml", from, to);
+    let launch = launched::variant(&log_dir("bus_flood"), "cell-x2.toml", &[(from, to)]);
     launched::launch(&mut procs, &bus, &launch);
     let stop = AtomicBool::new(false);
     let started = Instant::now();

@@ -30,7 +30,7 @@ const PER_CHANNEL: usize = 1500;
 /// `launch/cell.toml` with the sim bridge requiring authentication.
 fn launch_file(dir: &Path) -> PathBuf {
     let (from, to) = (r#""--speed", "max","#, r#""--speed", "max", "--require-auth","#);
-    launched::variant(dir, "cell-strict.toml", from, to)
+    launched::variant(dir, "cell-strict.toml", &[(from, to)])
 }
 
 /// Uniform in 0..n (0 for n = 0) from the seeded stream, so a failure repeats.

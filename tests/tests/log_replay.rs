@@ -228,7 +228,11 @@ fn a_logged_run_replays_with_the_same_channels_and_counts() {
     let mut seen = BTreeMap::new();
     for line in String::from_utf8_lossy(&out.stdout).lines() {
         let row: serde_json::Value = serde_json::from_str(line).expect("one JSON object per line");
-        let channel = row["channel"].as_str().expect("channel").to_string();
+        // After the channels, one row per process heard (its heartbeat counts).
+        let Some(channel) = row["channel"].as_str().map(str::to_string) else {
+            assert!(row["process"].is_string(), "neither a channel nor a process: {row}");
+            continue;
+        };
         if channel == SELF_TEST {
             continue;
         }

@@ -11,10 +11,13 @@
 //!   them (as an operator would: the plan starts there), and the same task
 //!   sent again is done;
 //! * the sim bridge killed while the arms move: `tma run` names it within
-//!   1 s (its heartbeat), and the GMP fails the task when its statuses stop.
+//!   1 s (its heartbeat), and the GMP fails the task when its statuses stop;
+//! * (the bridge started again) the GMP killed while the arms move: `tma
+//!   run` names it within 1 s, the bridge holds both arms naming it, and
+//!   nothing is commanded after (the GMP holds the task, so it is not
+//!   restarted). On the hardware bridge: `hw_safety.rs`.
 //!
-//! The GMP killed mid-task (both bridges hold within 1.5 s) is
-//! `hw_safety.rs` and `sim_bridge_safety.rs`. Real time: one at a time.
+//! Real time: one at a time.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -26,9 +29,12 @@ use tma_lcmtypes::tma::{ArmStatus, Heartbeat, TaskStatus};
 
 const LONG: Duration = Duration::from_secs(60);
 
-/// `launch/cell.toml` with its sim bridge at twice real time.
+/// `launch/cell.toml` with its sim bridge at twice real time, and restarted
+/// when it dies (so the GMP case can follow the bridge case).
 fn launch_file(dir: &Path) -> PathBuf {
-    launched::variant(dir, "cell-x2.toml", r#""--speed", "max""#, r#""--speed", "2""#)
+    let speed = (r#""--speed", "max""#, r#""--speed", "2""#);
+    let restart = ("bridge = \"sim\"\nready = true", "bridge = \"sim\"\nready = true\nrestart = true");
+    launched::variant(dir, "cell-x2.toml", &[speed, restart])
 }
 
 /// The latest heartbeat of `name`.
@@ -149,7 +155,7 @@ fn a_planner_dies(procs: &mut Processes, bus: &Recorder, launch: &Path, victim: 
 }
 
 #[test]
-fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_bridge_is_named() {
+fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_bridge_or_gmp_is_named() {
     let _rt = one_at_a_time();
     let url = unique_url();
     let mut procs = Processes::new("process_kill", &url);
@@ -178,4 +184,39 @@ fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_br
         gmp.error
     );
     assert!(named < Duration::from_millis(1600), "tma run named the bridge after {named:?}");
+
+    let bridge = bus.wait_for::<Heartbeat>(channels::HEARTBEAT, LONG, |h| {
+        h.name == "sim-bridge" && h.state == "ready"
+    });
+    assert!(bridge.is_some(), "tma launch did not restart the sim bridge: {}", procs.stderr_of("launch"));
+    bus.clear();
+    send_task(&mut procs, &launch, "run-gmp");
+    let (killed, _) = kill_mid_task(&bus, "global-motion-planner");
+    let holding = |s: &ArmStatus| {
+        s.state == ArmStatus::STATE_HOLDING && s.message.contains("global-motion-planner")
+    };
+    for arm in ["left", "right"] {
+        let held = bus.wait_for::<ArmStatus>(&channels::arm_status(arm), Duration::from_secs(3), holding);
+        assert!(held.is_some(), "{arm} not held after the GMP was killed");
+    }
+    let held_after = killed.elapsed();
+    let (code, r) = report(&mut procs, "run-gmp");
+    let named = killed.elapsed();
+    assert_ne!(code, Some(0), "{r}");
+    assert!(r["error"].as_str().unwrap_or("").contains("global-motion-planner"), "{r}");
+    bus.clear();
+    assert!(arms_rest(&bus), "the arms did not come to rest");
+    std::thread::sleep(Duration::from_millis(500));
+    let after: usize = ["ARM_TRAJECTORY_LEFT", "ARM_TRAJECTORY_RIGHT", "GRIPPER_COMMAND_LEFT", "GRIPPER_COMMAND_RIGHT"]
+        .iter()
+        .map(|c| bus.count(c))
+        .sum();
+    assert_eq!(after, 0, "commanded after the GMP died");
+    eprintln!(
+        "global-motion-planner killed: both arms held after {:.2} s, tma run ended after {:.2} s ({})",
+        held_after.as_secs_f64(),
+        named.as_secs_f64(),
+        r["error"]
+    );
+    assert!(held_after < Duration::from_millis(1600), "held after {held_after:?}");
 }

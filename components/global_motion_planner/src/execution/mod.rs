@@ -260,6 +260,12 @@ pub fn execute(
     // The planners as they were at dispatch: one that dies, or dies and is
     // started again, stops the task.
     let peers = b.readiness.peer_sessions(&opts.peers);
+    // Each arm's bridge as it was at dispatch: a status with another session
+    // comes from a bridge started again, which lost the trajectory.
+    let bridges: Vec<(String, i64)> = arms
+        .iter()
+        .map(|a| (a.clone(), b.readiness.bridge_session(a)))
+        .collect();
     // The first report goes out on the first pass: EXECUTING from dispatch.
     let mut last_report: Option<Instant> = None;
     let mut finished_at: Option<Instant> = None;
@@ -273,11 +279,21 @@ pub fn execute(
         for h in b.heartbeat.try_iter() {
             b.readiness.on_heartbeat(&h.msg, now);
         }
+        let mut restarted = None;
         for r in b.arm_status.try_iter() {
-            if let Err(f) = monitor.on_status(&r.msg, now) {
+            let was = bridges.iter().find(|(a, _)| *a == r.msg.arm).map_or(0, |(_, s)| *s);
+            if was != 0 && r.msg.session != was {
+                restarted.get_or_insert(format!(
+                    "the bridge of arm {} was started again (a new session): it lost the trajectory",
+                    r.msg.arm
+                ));
+            } else if let Err(f) = monitor.on_status(&r.msg, now) {
                 failed.get_or_insert(f);
             }
             b.readiness.on_arm_status(r.msg, now);
+        }
+        if restarted.is_some() {
+            break restarted;
         }
         for r in b.gripper_status.try_iter() {
             if let Err(f) = monitor.on_gripper(&r.msg) {
