@@ -41,9 +41,9 @@ use crate::arm::{ArmConfig, ArmController};
 use crate::error::Result;
 use crate::iiwa_frame::{command_len, encode_command, StatusFrame};
 use crate::limits::DOF;
+use tma_auth::{Accepted, AuthRefusal, Policy, Signed, Verifier};
 use tma_lcmtypes::tma::{ArmStatus, Estop, Heartbeat, JointTrajectory};
 use tma_lcmtypes::{EncodeError, Message};
-use tma_auth::{Accepted, AuthRefusal, Policy, Signed, Verifier};
 use tma_wire::drake_driver::START_COMMAND_GUARD_S;
 use tma_wire::PeerWatch;
 
@@ -291,7 +291,10 @@ impl Bridge {
 
     /// Whether `msg` is authenticated for this bridge (or unsigned where
     /// that is taken); a refusal is counted and changes nothing else.
-    pub fn authenticate<M: Signed>(&mut self, msg: &M) -> std::result::Result<Accepted, AuthRefusal> {
+    pub fn authenticate<M: Signed>(
+        &mut self,
+        msg: &M,
+    ) -> std::result::Result<Accepted, AuthRefusal> {
         self.auth.check(msg, self.session)
     }
 

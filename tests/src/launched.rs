@@ -53,6 +53,11 @@ pub fn report(procs: &mut Processes, label: &str, timeout: Duration) -> (Option<
         .lines()
         .last()
         .and_then(|l| serde_json::from_str(l).ok())
-        .unwrap_or_else(|| panic!("{label}: no JSON line (exit {code:?}): {}", procs.stderr_of(label)));
+        .unwrap_or_else(|| {
+            panic!(
+                "{label}: no JSON line (exit {code:?}): {}",
+                procs.stderr_of(label)
+            )
+        });
     (code, r)
 }

@@ -1,13 +1,13 @@
 //! [`Recorder`]: every message on a test's URL, recorded in a background
 //! thread, to wait for what a test expects and to look back at all of it.
 
+use crate::signing::{self, Addressee};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 use tma_bus::Lcm;
-use crate::signing::{self, Addressee};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::tma::{ArmStatus, Heartbeat};
 use tma_lcmtypes::Message;
@@ -106,7 +106,9 @@ impl Recorder {
                     all.dedup();
                     all
                 }
-                Addressee::TaskPlanner => self.process_session("task-planner").into_iter().collect(),
+                Addressee::TaskPlanner => {
+                    self.process_session("task-planner").into_iter().collect()
+                }
             };
             Some(found).filter(|f| !f.is_empty())
         })

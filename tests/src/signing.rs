@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 use tma_auth::{Key, Signed, Signer};
-use tma_lcmtypes::tma::{Estop, GripperCommand, JointTrajectory, TaskRequest};
 use tma_lcmtypes::channels;
+use tma_lcmtypes::tma::{Estop, GripperCommand, JointTrajectory, TaskRequest};
 
 /// How long a command waits for its addressee's session to be heard.
 pub const SESSION_WAIT: Duration = Duration::from_secs(5);

@@ -56,10 +56,18 @@ fn a_task_is_done_under_a_flood_of_garbage_and_the_counts_show_it() {
         let args = ["--pieces", "1", "--seed", "5", "--timeout-s", "120"];
         launched::send(&mut procs, &launch, "task", &args);
         let result = launched::report(&mut procs, "task", Duration::from_secs(150));
-        procs.spawn("spy", "tma", &["spy", "--once", "--duration", "1.5", "--json"]);
+        procs.spawn(
+            "spy",
+            "tma",
+            &["spy", "--once", "--duration", "1.5", "--json"],
+        );
         assert_eq!(procs.wait_exit("spy", Duration::from_secs(20)), Some(0));
         stop.store(true, Ordering::Relaxed);
-        (flooder.join().expect("flooder"), result, procs.stdout_of("spy"))
+        (
+            flooder.join().expect("flooder"),
+            result,
+            procs.stdout_of("spy"),
+        )
     });
     let rate = sent as f64 / started.elapsed().as_secs_f64();
     eprintln!("{sent} garbage messages, {rate:.0} a second: {r}");
@@ -67,11 +75,16 @@ fn a_task_is_done_under_a_flood_of_garbage_and_the_counts_show_it() {
     assert_eq!(code, Some(0), "{r}");
     assert_eq!(r["state"], "done", "{r}");
 
-    let rows: Vec<Value> = spy.lines().filter_map(|l| serde_json::from_str(l).ok()).collect();
+    let rows: Vec<Value> = spy
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect();
     let channel = rows.iter().find(|v| v["channel"] == "ARM_STATUS_LEFT");
     let channel = channel.unwrap_or_else(|| panic!("no ARM_STATUS_LEFT row: {spy}"));
     assert!(channel["undecodable"].as_u64() > Some(1000), "{channel}");
-    let gmp = rows.iter().find(|v| v["process"] == "global-motion-planner");
+    let gmp = rows
+        .iter()
+        .find(|v| v["process"] == "global-motion-planner");
     let gmp = gmp.unwrap_or_else(|| panic!("no GMP row: {spy}"));
     assert!(gmp["undecodable"].as_i64() > Some(1000), "{gmp}");
     let hb = bus

@@ -14,8 +14,8 @@ use std::time::{Duration, Instant};
 use tma_integration_tests::realtime::one_at_a_time;
 use tma_integration_tests::{launched, log_dir, unique_url, Processes, Recorder};
 use tma_lcmtypes::channels;
-use tma_lcmtypes::wire::Rng;
 use tma_lcmtypes::tma::{ArmStatus, Estop, Heartbeat};
+use tma_lcmtypes::wire::Rng;
 
 const NAMES: [&str; 5] = [
     "motion-planner-left",
@@ -29,7 +29,10 @@ const PER_CHANNEL: usize = 1500;
 
 /// `launch/cell.toml` with the sim bridge requiring authentication.
 fn launch_file(dir: &Path) -> PathBuf {
-    let (from, to) = (r#""--speed", "max","#, r#""--speed", "max", "--require-auth","#);
+    let (from, to) = (
+        r#""--speed", "max","#,
+        r#""--speed", "max", "--require-auth","#,
+    );
     launched::variant(dir, "cell-strict.toml", &[(from, to)])
 }
 
@@ -59,7 +62,12 @@ fn mangle(rng: &mut Rng, data: &[u8]) -> Vec<u8> {
 
 /// `tma run --attach` for a seeded 4-piece task; its exit code and report.
 fn task(procs: &mut Processes, launch: &Path, label: &str, seed: &str) -> (Option<i32>, Value) {
-    launched::send(procs, launch, label, &["--seed", seed, "--timeout-s", "240"]);
+    launched::send(
+        procs,
+        launch,
+        label,
+        &["--seed", seed, "--timeout-s", "240"],
+    );
     launched::report(procs, label, Duration::from_secs(300))
 }
 
@@ -113,7 +121,11 @@ fn a_mangled_replay_of_a_run_on_every_channel_leaves_every_process_serving() {
         by_channel.len(),
         started.elapsed().as_secs_f64()
     );
-    assert!(sent > 2000 && by_channel.len() > 15, "{sent} on {}", by_channel.len());
+    assert!(
+        sent > 2000 && by_channel.len() > 15,
+        "{sent} on {}",
+        by_channel.len()
+    );
 
     // Every process still beats, none exited or panicked.
     bus.clear();
@@ -128,7 +140,9 @@ fn a_mangled_replay_of_a_run_on_every_channel_leaves_every_process_serving() {
     }
     // The mangled commands that still decode were refused, and counted.
     let st = bus
-        .wait_for::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(5), |s| s.num_joints == 7)
+        .wait_for::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(5), |s| {
+            s.num_joints == 7
+        })
         .expect("a status after the fuzzing");
     let refused = (st.refused_unsigned, st.refused_forged, st.refused_replayed);
     eprintln!("the sim bridge refused (unsigned, forged, replayed) = {refused:?}");

@@ -83,17 +83,28 @@ fn the_hardware_bridge_refuses_what_the_cell_did_not_sign_and_nothing_moves() {
     let log = p.stderr_of("bridge");
     let counted = counted.unwrap_or_else(|| panic!("refusals not counted: {log}"));
     assert_eq!(
-        (counted.refused_unsigned, counted.refused_forged, counted.refused_replayed),
+        (
+            counted.refused_unsigned,
+            counted.refused_forged,
+            counted.refused_replayed
+        ),
         (2, 2, 2),
         "{log}"
     );
-    for word in ["unsigned:", "forged:", "replayed: for session", "replayed: sequence"] {
+    for word in [
+        "unsigned:",
+        "forged:",
+        "replayed: for session",
+        "replayed: sequence",
+    ] {
         assert!(log.contains(word), "no {word:?} in the bridge's log: {log}");
     }
     // The unsigned e-stop engage is obeyed; its unsigned release is not, the signed one is.
     bus.publish_unsigned("TMA_ESTOP", &estop(true));
     let holding = |h: &Heartbeat| h.name == "tma-hw-bridge" && h.state.starts_with("holding");
-    assert!(bus.wait_for::<Heartbeat>("TMA_HEARTBEAT", LONG, holding).is_some());
+    assert!(bus
+        .wait_for::<Heartbeat>("TMA_HEARTBEAT", LONG, holding)
+        .is_some());
     bus.publish_unsigned("TMA_ESTOP", &estop(false));
     assert!(bus
         .wait_for::<ArmStatus>(STATUS, LONG, |s| s.refused_unsigned == 3)

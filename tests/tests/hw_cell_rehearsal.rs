@@ -146,14 +146,22 @@ fn coordinated_on_the_hardware_bridge_then_its_log_replayed_onto_a_fresh_cell() 
 /// `lcm-logger` on `url` into `log`, once it is seen to record.
 fn start_logger(procs: &mut Processes, bus: &Recorder, url: &str, log: &Path) {
     let path = log.display().to_string();
-    procs.spawn_program("logger", "lcm-logger", &["-f", &format!("--lcm-url={url}"), &path]);
+    procs.spawn_program(
+        "logger",
+        "lcm-logger",
+        &["-f", &format!("--lcm-url={url}"), &path],
+    );
     let probe = Heartbeat {
         name: "probe".into(),
         ..Default::default()
     };
     let end = Instant::now() + Duration::from_secs(20);
     while !lcm_log::read(log).is_ok_and(|ev| ev.iter().any(|e| e.channel == "PROBE")) {
-        assert!(Instant::now() < end, "lcm-logger never logged: {}", procs.stderr_of("logger"));
+        assert!(
+            Instant::now() < end,
+            "lcm-logger never logged: {}",
+            procs.stderr_of("logger")
+        );
         bus.publish("PROBE", &probe);
         std::thread::sleep(Duration::from_millis(100));
     }
@@ -166,29 +174,52 @@ fn replay_onto_a_fresh_cell(procs: &mut Processes, bus: &Recorder, url: &str, lo
     let events = lcm_log::read(log).expect("the run's log");
     let commands: Vec<_> = events
         .iter()
-        .filter(|e| e.channel.starts_with("ARM_TRAJECTORY_") || e.channel.starts_with("GRIPPER_COMMAND_"))
+        .filter(|e| {
+            e.channel.starts_with("ARM_TRAJECTORY_") || e.channel.starts_with("GRIPPER_COMMAND_")
+        })
         .collect();
     assert!(commands.len() >= 10, "{} commands logged", commands.len());
     hw::emulated_cell(procs, bus, &[]);
     let before = bus
-        .wait_for::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(10), |s| s.num_joints == 7)
+        .wait_for::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(10), |s| {
+            s.num_joints == 7
+        })
         .expect("the fresh bridge's status");
     bus.clear();
     let path = log.display().to_string();
-    procs.spawn_program("player", "lcm-logplayer", &["-s", "20", "-e", COMMANDS, "-l", url, &path]);
-    assert_eq!(procs.wait_exit("player", Duration::from_secs(60)), Some(0), "{}", procs.stderr_of("player"));
-    let trajectories = commands.iter().filter(|e| e.channel.starts_with("ARM_TRAJECTORY_")).count() as i32;
+    procs.spawn_program(
+        "player",
+        "lcm-logplayer",
+        &["-s", "20", "-e", COMMANDS, "-l", url, &path],
+    );
+    assert_eq!(
+        procs.wait_exit("player", Duration::from_secs(60)),
+        Some(0),
+        "{}",
+        procs.stderr_of("player")
+    );
+    let trajectories = commands
+        .iter()
+        .filter(|e| e.channel.starts_with("ARM_TRAJECTORY_"))
+        .count() as i32;
     let grippers = commands.len() as i32 - trajectories;
     let all = bus.wait_for::<ArmStatus>("ARM_STATUS_LEFT", Duration::from_secs(10), |s| {
         s.refused_replayed >= trajectories + grippers
     });
     let bridge_log = procs.stderr_of("bridge");
     let all = all.unwrap_or_else(|| panic!("not every command refused as replayed: {bridge_log}"));
-    assert_eq!(all.refused_replayed, trajectories + grippers, "{bridge_log}");
+    assert_eq!(
+        all.refused_replayed,
+        trajectories + grippers,
+        "{bridge_log}"
+    );
     assert_eq!((all.refused_unsigned, all.refused_forged), (0, 0));
     assert!(!bridge_log.contains("trajectory accepted"), "{bridge_log}");
     assert!(bridge_log.contains("replayed: for session"), "{bridge_log}");
-    assert!(!bridge_log.contains("start_utime"), "refused for its clock, not as replayed: {bridge_log}");
+    assert!(
+        !bridge_log.contains("start_utime"),
+        "refused for its clock, not as replayed: {bridge_log}"
+    );
     for s in bus.decoded::<LcmtIiwaStatus>("IIWA_STATUS") {
         for (a, b) in s.joint_position_measured.iter().zip(&before.position) {
             assert!((a - b).abs() < 1e-3, "an arm moved: {a} vs {b}");

@@ -230,7 +230,10 @@ fn a_logged_run_replays_with_the_same_channels_and_counts() {
         let row: serde_json::Value = serde_json::from_str(line).expect("one JSON object per line");
         // After the channels, one row per process heard (its heartbeat counts).
         let Some(channel) = row["channel"].as_str().map(str::to_string) else {
-            assert!(row["process"].is_string(), "neither a channel nor a process: {row}");
+            assert!(
+                row["process"].is_string(),
+                "neither a channel nor a process: {row}"
+            );
             continue;
         };
         if channel == SELF_TEST {

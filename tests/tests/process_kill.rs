@@ -33,7 +33,10 @@ const LONG: Duration = Duration::from_secs(60);
 /// when it dies (so the GMP case can follow the bridge case).
 fn launch_file(dir: &Path) -> PathBuf {
     let speed = (r#""--speed", "max""#, r#""--speed", "2""#);
-    let restart = ("bridge = \"sim\"\nready = true", "bridge = \"sim\"\nready = true\nrestart = true");
+    let restart = (
+        "bridge = \"sim\"\nready = true",
+        "bridge = \"sim\"\nready = true\nrestart = true",
+    );
     launched::variant(dir, "cell-x2.toml", &[speed, restart])
 }
 
@@ -47,7 +50,16 @@ fn heartbeat(bus: &Recorder, name: &str) -> Option<Heartbeat> {
 
 /// Starts `tma run --attach` for a one-piece task (seed 5, coordinated).
 fn send_task(procs: &mut Processes, launch: &Path, label: &str) {
-    let args = ["--pieces", "1", "--seed", "5", "--strategy", "coordinated", "--timeout-s", "120"];
+    let args = [
+        "--pieces",
+        "1",
+        "--seed",
+        "5",
+        "--strategy",
+        "coordinated",
+        "--timeout-s",
+        "120",
+    ];
     launched::send(procs, launch, label, &args);
 }
 
@@ -65,7 +77,11 @@ fn kill_mid_task(bus: &Recorder, victim: &str) -> (Instant, i32) {
     .expect("the task executing");
     let pid = heartbeat(bus, victim).expect("the victim's heartbeat").pid;
     // SAFETY: a plain kill(2) of a child of the launcher.
-    assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0, "kill {victim} ({pid})");
+    assert_eq!(
+        unsafe { libc::kill(pid, libc::SIGKILL) },
+        0,
+        "kill {victim} ({pid})"
+    );
     (Instant::now(), pid)
 }
 
@@ -96,7 +112,10 @@ fn positions(bus: &Recorder) -> Vec<(String, Vec<f64>)> {
 fn go_back(bus: &Recorder, home: &[(String, Vec<f64>)], id: i64) {
     bus.clear();
     for ((arm, from), (_, to)) in positions(bus).iter().zip(home) {
-        bus.publish(&channels::arm_trajectory(arm), &hw::segment(id, arm, from, to, 2.0, 0));
+        bus.publish(
+            &channels::arm_trajectory(arm),
+            &hw::segment(id, arm, from, to, 2.0, 0),
+        );
     }
     for (arm, to) in home {
         let back = bus.wait_for::<ArmStatus>(&channels::arm_status(arm), LONG, |s| {
@@ -128,10 +147,15 @@ fn a_planner_dies(procs: &mut Processes, bus: &Recorder, launch: &Path, victim: 
     bus.clear();
     assert!(arms_rest(bus), "{victim}: the arms did not come to rest");
     std::thread::sleep(Duration::from_millis(500));
-    let after: usize = ["ARM_TRAJECTORY_LEFT", "ARM_TRAJECTORY_RIGHT", "GRIPPER_COMMAND_LEFT", "GRIPPER_COMMAND_RIGHT"]
-        .iter()
-        .map(|c| bus.count(c))
-        .sum();
+    let after: usize = [
+        "ARM_TRAJECTORY_LEFT",
+        "ARM_TRAJECTORY_RIGHT",
+        "GRIPPER_COMMAND_LEFT",
+        "GRIPPER_COMMAND_RIGHT",
+    ]
+    .iter()
+    .map(|c| bus.count(c))
+    .sum();
     assert_eq!(after, 0, "{victim}: commanded after the failure");
     let (code, r) = report(procs, &format!("run-{victim}"));
     assert_ne!(code, Some(0), "{r}");
@@ -141,7 +165,10 @@ fn a_planner_dies(procs: &mut Processes, bus: &Recorder, launch: &Path, victim: 
         detected.as_secs_f64(),
         failed.error
     );
-    assert!(detected < Duration::from_millis(1600), "{victim}: detected after {detected:?}");
+    assert!(
+        detected < Duration::from_millis(1600),
+        "{victim}: detected after {detected:?}"
+    );
 
     let back = bus.wait_for::<Heartbeat>(channels::HEARTBEAT, LONG, |h| {
         h.name == victim && h.pid != pid && h.state == "ready"
@@ -150,12 +177,17 @@ fn a_planner_dies(procs: &mut Processes, bus: &Recorder, launch: &Path, victim: 
     go_back(bus, &home, 900 + victim.len() as i64);
     send_task(procs, launch, &format!("again-{victim}"));
     let (code, r) = report(procs, &format!("again-{victim}"));
-    assert_eq!(code, Some(0), "{victim} restarted, the task sent again: {r}");
+    assert_eq!(
+        code,
+        Some(0),
+        "{victim} restarted, the task sent again: {r}"
+    );
     assert_eq!(r["state"], "done", "{r}");
 }
 
 #[test]
-fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_bridge_or_gmp_is_named() {
+fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_bridge_or_gmp_is_named(
+) {
     let _rt = one_at_a_time();
     let url = unique_url();
     let mut procs = Processes::new("process_kill", &url);
@@ -172,7 +204,10 @@ fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_br
     let (code, r) = report(&mut procs, "run-bridge");
     let named = killed.elapsed();
     assert_ne!(code, Some(0), "{r}");
-    assert!(r["error"].as_str().unwrap_or("").contains("sim-bridge"), "{r}");
+    assert!(
+        r["error"].as_str().unwrap_or("").contains("sim-bridge"),
+        "{r}"
+    );
     let gmp = bus.wait_for::<TaskStatus>(channels::TASK_STATUS, Duration::from_secs(5), |s| {
         s.state == TaskStatus::STATE_FAILED
     });
@@ -183,12 +218,19 @@ fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_br
         r["error"],
         gmp.error
     );
-    assert!(named < Duration::from_millis(1600), "tma run named the bridge after {named:?}");
+    assert!(
+        named < Duration::from_millis(1600),
+        "tma run named the bridge after {named:?}"
+    );
 
     let bridge = bus.wait_for::<Heartbeat>(channels::HEARTBEAT, LONG, |h| {
         h.name == "sim-bridge" && h.state == "ready"
     });
-    assert!(bridge.is_some(), "tma launch did not restart the sim bridge: {}", procs.stderr_of("launch"));
+    assert!(
+        bridge.is_some(),
+        "tma launch did not restart the sim bridge: {}",
+        procs.stderr_of("launch")
+    );
     bus.clear();
     send_task(&mut procs, &launch, "run-gmp");
     let (killed, _) = kill_mid_task(&bus, "global-motion-planner");
@@ -196,21 +238,33 @@ fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_br
         s.state == ArmStatus::STATE_HOLDING && s.message.contains("global-motion-planner")
     };
     for arm in ["left", "right"] {
-        let held = bus.wait_for::<ArmStatus>(&channels::arm_status(arm), Duration::from_secs(3), holding);
+        let held =
+            bus.wait_for::<ArmStatus>(&channels::arm_status(arm), Duration::from_secs(3), holding);
         assert!(held.is_some(), "{arm} not held after the GMP was killed");
     }
     let held_after = killed.elapsed();
     let (code, r) = report(&mut procs, "run-gmp");
     let named = killed.elapsed();
     assert_ne!(code, Some(0), "{r}");
-    assert!(r["error"].as_str().unwrap_or("").contains("global-motion-planner"), "{r}");
+    assert!(
+        r["error"]
+            .as_str()
+            .unwrap_or("")
+            .contains("global-motion-planner"),
+        "{r}"
+    );
     bus.clear();
     assert!(arms_rest(&bus), "the arms did not come to rest");
     std::thread::sleep(Duration::from_millis(500));
-    let after: usize = ["ARM_TRAJECTORY_LEFT", "ARM_TRAJECTORY_RIGHT", "GRIPPER_COMMAND_LEFT", "GRIPPER_COMMAND_RIGHT"]
-        .iter()
-        .map(|c| bus.count(c))
-        .sum();
+    let after: usize = [
+        "ARM_TRAJECTORY_LEFT",
+        "ARM_TRAJECTORY_RIGHT",
+        "GRIPPER_COMMAND_LEFT",
+        "GRIPPER_COMMAND_RIGHT",
+    ]
+    .iter()
+    .map(|c| bus.count(c))
+    .sum();
     assert_eq!(after, 0, "commanded after the GMP died");
     eprintln!(
         "global-motion-planner killed: both arms held after {:.2} s, tma run ended after {:.2} s ({})",
@@ -218,5 +272,8 @@ fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_br
         named.as_secs_f64(),
         r["error"]
     );
-    assert!(held_after < Duration::from_millis(1600), "held after {held_after:?}");
+    assert!(
+        held_after < Duration::from_millis(1600),
+        "held after {held_after:?}"
+    );
 }

@@ -52,7 +52,9 @@ fn a_signed_command_is_accepted_once() {
 #[test]
 fn another_key_or_any_changed_bit_is_forged() {
     let mut m = trajectory();
-    Signer::new(key(2), "intruder").sign(&mut m, SESSION).unwrap();
+    Signer::new(key(2), "intruder")
+        .sign(&mut m, SESSION)
+        .unwrap();
     let mut v = Verifier::new(Some(key(1)), Policy::Require);
     assert_eq!(
         v.check(&m, SESSION),
@@ -84,15 +86,14 @@ fn a_command_for_another_session_is_replayed_and_a_restarted_sender_is_newer() {
     let mut v = Verifier::new(Some(key(1)), Policy::Require);
     let e = v.check(&old, SESSION + 1).unwrap_err();
     assert!(e.to_string().starts_with("replayed: for session"), "{e}");
-    assert!(matches!(
-        v.check(&old, 0),
-        Err(AuthRefusal::Replayed(_))
-    ));
+    assert!(matches!(v.check(&old, 0), Err(AuthRefusal::Replayed(_))));
     // The sender restarts: its new signer starts from the clock, past the old.
     assert!(v.check(&old, SESSION).is_ok());
     std::thread::sleep(std::time::Duration::from_millis(2));
     let mut after = trajectory();
-    Signer::new(key(1), "gmp").sign(&mut after, SESSION).unwrap();
+    Signer::new(key(1), "gmp")
+        .sign(&mut after, SESSION)
+        .unwrap();
     assert!(v.check(&after, SESSION).is_ok());
 }
 
@@ -107,7 +108,10 @@ fn unsigned_commands_follow_the_policy() {
     // Signed but forged is refused even where unsigned is taken.
     let mut f = trajectory();
     Signer::new(key(3), "x").sign(&mut f, SESSION).unwrap();
-    assert!(matches!(lax.check(&f, SESSION), Err(AuthRefusal::Forged(_))));
+    assert!(matches!(
+        lax.check(&f, SESSION),
+        Err(AuthRefusal::Forged(_))
+    ));
     let mut keyless = Verifier::new(None, Policy::AcceptUnsigned);
     assert_eq!(
         keyless.check(&f, SESSION),
@@ -144,7 +148,10 @@ fn rfc2104(key: &[u8; KEY_LEN], m: &[u8]) -> [u8; 32] {
     let mut k = [0u8; 64];
     k[..KEY_LEN].copy_from_slice(key);
     let pad = |p: u8| k.iter().map(|b| b ^ p).collect::<Vec<u8>>();
-    let inner = Sha256::new().chain_update(pad(0x36)).chain_update(m).finalize();
+    let inner = Sha256::new()
+        .chain_update(pad(0x36))
+        .chain_update(m)
+        .finalize();
     Sha256::new()
         .chain_update(pad(0x5c))
         .chain_update(inner)

@@ -1,7 +1,9 @@
 //! `tma`: the command line of TMA-rs. Parsing and dispatch only: every
 //! subcommand's flags and its `run` are in the library (`tma_cli`).
 use clap::{Parser, Subcommand};
-use tma_cli::{bench, experiment, key_cmd, launch_cmd, model_cmd, plan_cmd, render_cmd, run, spy, types};
+use tma_cli::{
+    bench, experiment, key_cmd, launch_cmd, model_cmd, plan_cmd, render_cmd, run, spy, types,
+};
 
 #[derive(Parser)]
 #[command(

@@ -6,11 +6,11 @@ use anyhow::Context;
 use clap::Parser;
 use std::path::PathBuf;
 use std::time::Duration;
+use tma_auth::{AuthArgs, Policy, Signer, TASK_PLANNER_NAME};
 use tma_bus::runtime::{CommonArgs, Component};
 use tma_cell::Cell;
 use tma_global_motion_planner::execution::ExecOptions;
 use tma_global_motion_planner::node::{run, NodeAuth, NodeConfig};
-use tma_auth::{AuthArgs, Policy, Signer, TASK_PLANNER_NAME};
 
 #[derive(Parser)]
 #[command(

@@ -1,8 +1,8 @@
 //! `tma-task-planner`: the task planner process on LCM.
 use anyhow::Context;
 use clap::Parser;
-use tma_auth::{AuthArgs, Policy};
 use std::time::Duration;
+use tma_auth::{AuthArgs, Policy};
 use tma_bus::runtime::{CommonArgs, Component};
 use tma_task_planner::node::{run, NodeConfig};
 

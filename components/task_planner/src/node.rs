@@ -19,9 +19,9 @@ use crate::service::{
 use std::collections::HashMap;
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
+use tma_auth::Verifier;
 use tma_bus::runtime::{now_utime, Component};
 use tma_bus::{BusError, Lcm, Received};
-use tma_auth::Verifier;
 use tma_lcmtypes::{channels, tma, Message};
 
 /// How the task planner process waits for its peers.

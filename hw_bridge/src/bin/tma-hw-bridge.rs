@@ -7,13 +7,13 @@
 
 use anyhow::Context;
 use clap::Parser;
+use tma_auth::{AuthArgs, Policy};
 use tma_bus::runtime::{CommonArgs, Component};
 use tma_hw_bridge::arm::ArmConfig;
 use tma_hw_bridge::bridge::{Bridge, BridgeConfig};
 use tma_hw_bridge::gripper_link::{with_default_port, GripperConfig};
 use tma_hw_bridge::limits::JointLimits;
 use tma_hw_bridge::transport::{self, TransportConfig};
-use tma_auth::{AuthArgs, Policy};
 use tma_wire::{Admission, BridgeArgs};
 
 #[derive(Parser, Debug)]

@@ -17,10 +17,10 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use clap::Parser;
-use tma_bus::runtime::{now_utime, CommonArgs, Component};
-use tma_sim_bridge::bridge::{self, BridgeOptions, Pace, Pacer, PieceSource, SimBridge, Speed};
-use tma_sim_bridge::bridge::auth::CommandAuth;
 use tma_auth::{AuthArgs, Policy, TASK_PLANNER_NAME};
+use tma_bus::runtime::{now_utime, CommonArgs, Component};
+use tma_sim_bridge::bridge::auth::CommandAuth;
+use tma_sim_bridge::bridge::{self, BridgeOptions, Pace, Pacer, PieceSource, SimBridge, Speed};
 use tma_wire::BridgeArgs;
 
 /// The MuJoCo two-iiwa cell behind ARM_TRAJECTORY/ARM_STATUS, GRIPPER_*, CELL_STATE (and IIWA_* with --iiwa-driver).

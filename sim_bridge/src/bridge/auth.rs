@@ -3,8 +3,8 @@
 //! or replayed, counting them in `ARM_STATUS`; the hardware bridge requires
 //! authentication (`tma_auth`).
 
+use tma_auth::{Policy, Sessions, Signed, Verifier, TASK_PLANNER_NAME};
 use tma_lcmtypes::tma::{ArmStatus, Heartbeat, TaskRequest};
-use tma_auth::{TASK_PLANNER_NAME, Policy, Sessions, Signed, Verifier};
 
 /// The verifier, this bridge's session, and the task planner's (whose
 /// session a followed `TMA_TASK_REQUEST` must name).

@@ -138,6 +138,59 @@ fn bus_plans_equal_in_process_plans_and_errors_name_the_arm() {
 }
 
 #[test]
+fn a_planner_lost_while_its_answer_is_awaited_fails_the_request_at_once() {
+    let c = cell();
+    let url = url();
+    let peers = ["motion-planner-right".to_string()];
+    let bus = BusPlanner::new(&c, &url, Duration::from_secs(20))
+        .expect("bus planner")
+        .watching(&peers, Duration::from_millis(500));
+    // A planner that beats but never answers, then dies and comes back.
+    let beat = |session: i64| tma::Heartbeat {
+        utime: now_utime(),
+        name: "motion-planner-right".into(),
+        state: "ready".into(),
+        session,
+        ..Default::default()
+    };
+    let lcm = Lcm::new(&url).expect("lcm");
+    lcm.publish(channels::HEARTBEAT, &beat(1)).expect("publish");
+    std::thread::sleep(Duration::from_millis(50));
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let beater = std::thread::spawn(move || {
+        for k in 0.. {
+            if s.load(Ordering::Relaxed) {
+                return;
+            }
+            // The same session for 0.3 s, then a new one: a restart.
+            let session = if k < 3 { 1 } else { 2 };
+            lcm.publish(channels::HEARTBEAT, &beat(session))
+                .expect("publish");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    });
+    let right = &c.arms[1];
+    let t = std::time::Instant::now();
+    let e = bus
+        .plan(right, &right.home, &Goal::Home, &Scene::default())
+        .unwrap_err()
+        .to_string();
+    let took = t.elapsed();
+    stop.store(true, Ordering::Relaxed);
+    beater.join().expect("beater");
+    assert!(
+        e.contains("motion-planner-right died and was started again")
+            && e.contains("of arm right waited for it"),
+        "{e}"
+    );
+    assert!(
+        took < Duration::from_secs(3),
+        "failed after {took:?}, not at once"
+    );
+}
+
+#[test]
 fn real_plans_fit_one_udp_message_per_arm_and_grip_inside_the_dwells() {
     let c = Arc::new(cell());
     let planner = MpPlanner::new(c.clone(), PlannerConfig::from_cell(&c)).unwrap();

@@ -9,7 +9,6 @@
 //! its place pose or saw an unplanned contact with a piece.
 
 use crate::cell_ready::{alive, blockers, Beats, LOST_DURING_TASK};
-use tma_auth::{Sessions, Signer};
 use crate::launch::{Launch, LaunchError, ProcessSpec};
 use crate::run::report::Report;
 use crate::run::watch::{Outcome, Watch};
@@ -18,6 +17,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
+use tma_auth::{Sessions, Signer};
 use tma_bus::{BusError, Lcm, Received};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::tma::{
@@ -236,7 +236,11 @@ pub fn run(
     let mut request = request;
     let session = sessions.of(&config.task_planner);
     if let Err(e) = config.signer.sign(&mut request, session) {
-        return end("failed", format!("the task request cannot be signed: {e}"), &watch);
+        return end(
+            "failed",
+            format!("the task request cannot be signed: {e}"),
+            &watch,
+        );
     }
     let sent = Instant::now();
     lcm.publish(channels::TASK_REQUEST, &request)?;

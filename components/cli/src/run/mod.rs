@@ -167,7 +167,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let task_planner = specs
         .iter()
         .find(|p| p.bin.ends_with("tma-task-planner"))
-        .map_or_else(|| tma_auth::TASK_PLANNER_NAME.to_string(), |p| p.name.clone());
+        .map_or_else(
+            || tma_auth::TASK_PLANNER_NAME.to_string(),
+            |p| p.name.clone(),
+        );
     let (expect, ready) = expected_names(&specs);
     let scenario_file =
         std::env::temp_dir().join(format!("tma-run-{}-{request_id}.json", std::process::id()));

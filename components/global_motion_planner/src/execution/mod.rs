@@ -31,10 +31,10 @@ use crate::plan::ExecutionPlan;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
+use tma_auth::{Signed, Signer};
 use tma_bus::runtime::now_utime;
 use tma_bus::{BusError, Lcm, Received};
 use tma_lcmtypes::{channels, tma};
-use tma_auth::{Signed, Signer};
 
 /// How execution is run and watched.
 #[derive(Clone, Debug, PartialEq)]
@@ -88,7 +88,12 @@ pub struct Bridges<'a> {
 
 /// Signs `msg` for the bridge of `arm` (the session of its latest status)
 /// and publishes it on `channel`; a failure is logged and returned.
-fn publish_command<M: Signed>(b: &Bridges, arm: &str, channel: &str, mut msg: M) -> Result<(), String> {
+fn publish_command<M: Signed>(
+    b: &Bridges,
+    arm: &str,
+    channel: &str,
+    mut msg: M,
+) -> Result<(), String> {
     let session = b.readiness.bridge_session(arm);
     b.signer.sign(&mut msg, session).map_err(|e| {
         tracing::warn!(%channel, error = %e, "not signed; not sent");
@@ -281,7 +286,10 @@ pub fn execute(
         }
         let mut restarted = None;
         for r in b.arm_status.try_iter() {
-            let was = bridges.iter().find(|(a, _)| *a == r.msg.arm).map_or(0, |(_, s)| *s);
+            let was = bridges
+                .iter()
+                .find(|(a, _)| *a == r.msg.arm)
+                .map_or(0, |(_, s)| *s);
             if was != 0 && r.msg.session != was {
                 restarted.get_or_insert(format!(
                     "the bridge of arm {} was started again (a new session): it lost the trajectory",

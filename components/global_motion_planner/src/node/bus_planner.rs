@@ -14,6 +14,7 @@
 //! next motion as in process.
 
 use crate::error::{GmpError, Result};
+use crate::node::readiness::BridgeReadiness;
 use crate::planner::{motion_for, ArmPlanner, Goal};
 use std::collections::HashMap;
 use std::sync::mpsc::Receiver;
@@ -85,6 +86,10 @@ struct Link {
 pub struct BusPlanner<'c> {
     cell: &'c Cell,
     timeout: Duration,
+    /// The planner process of each arm, watched while its answer is awaited,
+    /// and its peer timeout.
+    planners: HashMap<String, String>,
+    peer_timeout: Duration,
     link: Mutex<Link>,
 }
 
@@ -107,12 +112,30 @@ impl<'c> BusPlanner<'c> {
         Ok(Self {
             cell,
             timeout,
+            planners: HashMap::new(),
+            peer_timeout: Duration::from_secs(1),
             link: Mutex::new(Link {
                 lcm,
                 replies,
                 next_id,
             }),
         })
+    }
+
+    /// Watches, while an arm's answer is awaited, the one of `peers` named
+    /// for that arm (`…-<arm>`, as `tma-motion-planner-left` and the launch
+    /// files' `motion-planner-left`): lost as in
+    /// [`BridgeReadiness::lost_peer`] with `timeout`, the request fails at
+    /// once instead of after the plan timeout.
+    pub fn watching(mut self, peers: &[String], timeout: Duration) -> Self {
+        for arm in &self.cell.arms {
+            let suffix = format!("-{}", arm.name);
+            if let Some(p) = peers.iter().find(|p| p.ends_with(&suffix)) {
+                self.planners.insert(arm.name.clone(), p.clone());
+            }
+        }
+        self.peer_timeout = timeout;
+        self
     }
 
     fn ask(
@@ -133,27 +156,57 @@ impl<'c> BusPlanner<'c> {
             .publish(&channels::plan_request(&arm.name), &req)
             .map_err(|e| format!("plan request {id} not sent: {e}"))?;
         let deadline = Instant::now() + self.timeout;
-        while Instant::now() < deadline {
-            link.lcm
-                .handle_timeout(Duration::from_millis(20))
-                .map_err(|e| e.to_string())?;
-            let rx = link
-                .replies
-                .get(&arm.name)
-                .ok_or_else(|| format!("the cell has no arm `{}`", arm.name))?;
-            if let Some(r) = rx
-                .try_iter()
-                .find(|r| r.msg.request_id == id && r.msg.arm == arm.name)
-            {
-                return trajectory_from_plan(&r.msg);
+        // The arm's planner as heard while waiting (only then: a queue of
+        // old heartbeats would speak of another time).
+        let watched: Vec<String> = self.planners.get(&arm.name).cloned().into_iter().collect();
+        let (sub, beats) = link
+            .lcm
+            .inbox::<tma::Heartbeat>(channels::HEARTBEAT)
+            .map_err(|e| e.to_string())?;
+        let mut heard = BridgeReadiness::new(&[], Instant::now());
+        let mut first: Option<Vec<(String, i64)>> = None;
+        let answer = loop {
+            if Instant::now() >= deadline {
+                break None;
             }
-        }
-        Err(format!(
+            if let Err(e) = link.lcm.handle_timeout(Duration::from_millis(20)) {
+                break Some(Err(e.to_string()));
+            }
+            let now = Instant::now();
+            for h in beats.try_iter() {
+                heard.on_heartbeat(&h.msg, now);
+            }
+            let sessions = heard.peer_sessions(&watched);
+            if first.is_none() && sessions.iter().all(|(_, s)| *s != 0) {
+                first = Some(sessions);
+            }
+            let lost = first
+                .as_ref()
+                .and_then(|f| heard.lost_peer(f, now, self.peer_timeout));
+            if let Some(lost) = lost {
+                break Some(Err(format!(
+                    "{lost} while plan request {id} of arm {} waited for it",
+                    arm.name
+                )));
+            }
+            let rx = link.replies.get(&arm.name);
+            let reply = match rx {
+                Some(rx) => rx
+                    .try_iter()
+                    .find(|r| r.msg.request_id == id && r.msg.arm == arm.name),
+                None => break Some(Err(format!("the cell has no arm `{}`", arm.name))),
+            };
+            if let Some(r) = reply {
+                break Some(trajectory_from_plan(&r.msg));
+            }
+        };
+        link.lcm.unsubscribe(sub);
+        answer.unwrap_or_else(|| Err(format!(
             "motion planner of arm {} did not answer plan request {id} within {:.1} s; is `tma-motion-planner --arm {}` running on this LCM URL?",
             arm.name,
             self.timeout.as_secs_f64(),
             arm.name
-        ))
+        )))
     }
 }
 

@@ -49,11 +49,11 @@ use crate::verify::summary::PlanSummary;
 use std::collections::HashMap;
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
+use tma_auth::{Signer, Verifier};
 use tma_bus::runtime::Component;
 use tma_bus::{BusError, Lcm, Received};
 use tma_cell::Cell;
 use tma_lcmtypes::{channels, tma};
-use tma_auth::{Signer, Verifier};
 
 /// How the GMP process talks to its peers.
 #[derive(Clone, Debug)]
@@ -174,7 +174,8 @@ pub fn run(
     config: &NodeConfig,
     mut auth: NodeAuth,
 ) -> Result<(), BusError> {
-    let bus = BusPlanner::new(cell, comp.lcm.url(), config.plan_timeout)?;
+    let bus = BusPlanner::new(cell, comp.lcm.url(), config.plan_timeout)?
+        .watching(&config.exec.peers, config.exec.peer_timeout);
     let requests = comp
         .lcm
         .inbox::<tma::TaskRequest>(channels::TASK_REQUEST)?

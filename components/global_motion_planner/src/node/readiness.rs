@@ -68,7 +68,10 @@ impl BridgeReadiness {
     /// The sessions of `peers` now (0 for one not heard), to tell later
     /// whether one was restarted.
     pub fn peer_sessions(&self, peers: &[String]) -> Vec<(String, i64)> {
-        peers.iter().map(|p| (p.clone(), self.session_of(p))).collect()
+        peers
+            .iter()
+            .map(|p| (p.clone(), self.session_of(p)))
+            .collect()
     }
 
     /// The first of `peers` (with their sessions when watching began) that
@@ -76,7 +79,12 @@ impl BridgeReadiness {
     /// for longer than `timeout`, or it speaks with another session (it died
     /// and was started again); why, naming it. A peer never heard is not
     /// lost (a cell without it).
-    pub fn lost_peer(&self, peers: &[(String, i64)], now: Instant, timeout: Duration) -> Option<String> {
+    pub fn lost_peer(
+        &self,
+        peers: &[(String, i64)],
+        now: Instant,
+        timeout: Duration,
+    ) -> Option<String> {
         peers.iter().find_map(|(p, session)| {
             let (at, hb) = self.heartbeats.get(p)?;
             let silent = now.saturating_duration_since(*at);
@@ -317,7 +325,11 @@ mod tests {
         let mut r = BridgeReadiness::new(&["left".to_string()], t0);
         let names = vec!["tp".to_string(), "mp".to_string()];
         let timeout = Duration::from_secs(1);
-        assert_eq!(r.lost_peer(&r.peer_sessions(&names), t0, timeout), None, "never heard");
+        assert_eq!(
+            r.lost_peer(&r.peer_sessions(&names), t0, timeout),
+            None,
+            "never heard"
+        );
         let hb = |name: &str, state: &str, session: i64| tma::Heartbeat {
             name: name.into(),
             state: state.into(),
@@ -331,7 +343,8 @@ mod tests {
         assert_eq!(r.lost_peer(&peers, at(900), timeout), None);
         let lost = r.lost_peer(&peers, at(1100), timeout);
         assert!(
-            lost.as_deref().is_some_and(|l| l.starts_with("lost tp: no heartbeat for 1.10 s")),
+            lost.as_deref()
+                .is_some_and(|l| l.starts_with("lost tp: no heartbeat for 1.10 s")),
             "{lost:?}"
         );
         r.on_heartbeat(&hb("tp", "ready", 1), at(1100));
@@ -341,7 +354,10 @@ mod tests {
             Some("mp died and was started again (a new session)")
         );
         r.on_heartbeat(&hb("mp", "stopped", 2), at(1200));
-        assert_eq!(r.lost_peer(&peers, at(1200), timeout).as_deref(), Some("mp stopped"));
+        assert_eq!(
+            r.lost_peer(&peers, at(1200), timeout).as_deref(),
+            Some("mp stopped")
+        );
     }
 
     #[test]
