@@ -85,6 +85,15 @@ fn kill_mid_task(bus: &Recorder, victim: &str) -> (Instant, i32) {
     (Instant::now(), pid)
 }
 
+/// Trajectories and gripper commands recorded (since the last clear).
+fn commands(bus: &Recorder) -> usize {
+    ["ARM_TRAJECTORY_", "GRIPPER_COMMAND_"]
+        .iter()
+        .flat_map(|c| ["LEFT", "RIGHT"].map(|arm| format!("{c}{arm}")))
+        .map(|c| bus.count(&c))
+        .sum()
+}
+
 /// Both arms at rest (every joint below 1e-3 rad/s) in a status after `from`.
 fn arms_rest(bus: &Recorder) -> bool {
     ["left", "right"].iter().all(|arm| {
@@ -140,28 +149,17 @@ fn a_planner_dies(procs: &mut Processes, bus: &Recorder, launch: &Path, victim: 
         .unwrap_or_else(|| panic!("no FAILED after {victim} was killed"));
     let detected = killed.elapsed();
     assert!(failed.error.contains(victim), "{victim}: {}", failed.error);
-    let commands = bus.count("ARM_TRAJECTORY_LEFT")
-        + bus.count("ARM_TRAJECTORY_RIGHT")
-        + bus.count("GRIPPER_COMMAND_LEFT")
-        + bus.count("GRIPPER_COMMAND_RIGHT");
+    let sent = commands(bus);
     bus.clear();
     assert!(arms_rest(bus), "{victim}: the arms did not come to rest");
     std::thread::sleep(Duration::from_millis(500));
-    let after: usize = [
-        "ARM_TRAJECTORY_LEFT",
-        "ARM_TRAJECTORY_RIGHT",
-        "GRIPPER_COMMAND_LEFT",
-        "GRIPPER_COMMAND_RIGHT",
-    ]
-    .iter()
-    .map(|c| bus.count(c))
-    .sum();
+    let after = commands(bus);
     assert_eq!(after, 0, "{victim}: commanded after the failure");
     let (code, r) = report(procs, &format!("run-{victim}"));
     assert_ne!(code, Some(0), "{r}");
     assert!(r["error"].as_str().unwrap_or("").contains(victim), "{r}");
     eprintln!(
-        "{victim} killed: FAILED after {:.2} s ({}), {commands} commands before it",
+        "{victim} killed: FAILED after {:.2} s ({}), {sent} commands before it",
         detected.as_secs_f64(),
         failed.error
     );
@@ -256,15 +254,7 @@ fn killed_planners_fail_the_task_and_hold_then_restart_and_serve_and_a_killed_br
     bus.clear();
     assert!(arms_rest(&bus), "the arms did not come to rest");
     std::thread::sleep(Duration::from_millis(500));
-    let after: usize = [
-        "ARM_TRAJECTORY_LEFT",
-        "ARM_TRAJECTORY_RIGHT",
-        "GRIPPER_COMMAND_LEFT",
-        "GRIPPER_COMMAND_RIGHT",
-    ]
-    .iter()
-    .map(|c| bus.count(c))
-    .sum();
+    let after = commands(&bus);
     assert_eq!(after, 0, "commanded after the GMP died");
     eprintln!(
         "global-motion-planner killed: both arms held after {:.2} s, tma run ended after {:.2} s ({})",

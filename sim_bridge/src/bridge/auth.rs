@@ -14,6 +14,8 @@ pub struct CommandAuth {
     session: i64,
     task_planner: String,
     sessions: Sessions,
+    /// A signed task request that came before the task planner's first heartbeat.
+    waiting: Option<Vec<u8>>,
 }
 
 impl Default for CommandAuth {
@@ -35,6 +37,7 @@ impl CommandAuth {
             session,
             task_planner: task_planner.to_string(),
             sessions: Sessions::default(),
+            waiting: None,
         }
     }
 
@@ -49,10 +52,24 @@ impl CommandAuth {
         self.judge(what, msg, session)
     }
 
-    /// Whether a task request may be followed (its session is the task planner's).
-    pub fn task(&mut self, msg: &TaskRequest) -> bool {
+    /// Whether a task request may be followed (its session is the task
+    /// planner's); `None` while the task planner has not been heard (just
+    /// started): the caller keeps the request for [`CommandAuth::take_waiting`].
+    pub fn task(&mut self, msg: &TaskRequest, bytes: &[u8]) -> Option<bool> {
         let session = self.sessions.of(&self.task_planner);
-        self.judge("task request", msg, session)
+        if session == 0 && msg.auth.session != 0 && self.waiting.is_none() {
+            self.waiting = Some(bytes.to_vec());
+            return None;
+        }
+        Some(self.judge("task request", msg, session))
+    }
+
+    /// A task request kept while the task planner was not heard, once it is.
+    pub fn take_waiting(&mut self) -> Option<Vec<u8>> {
+        if self.sessions.of(&self.task_planner) == 0 {
+            return None;
+        }
+        self.waiting.take()
     }
 
     fn judge<M: Signed>(&mut self, what: &str, msg: &M, session: i64) -> bool {
@@ -75,5 +92,37 @@ impl CommandAuth {
         status.refused_unsigned = r.unsigned;
         status.refused_forged = r.forged;
         status.refused_replayed = r.replayed;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tma_auth::{Key, Signer};
+    use tma_lcmtypes::Message;
+
+    #[test]
+    fn a_signed_task_request_before_the_task_planner_is_heard_waits_for_it() {
+        let key = Key::from_hex(&"ab".repeat(32)).unwrap();
+        let mut auth = CommandAuth::new(Verifier::new(Some(key.clone()), Policy::Require), 9, "tp");
+        let mut req = TaskRequest::default();
+        Signer::new(key, "tma-run").sign(&mut req, 42).unwrap();
+        let bytes = req.encode().unwrap();
+        assert_eq!(
+            auth.task(&req, &bytes),
+            None,
+            "kept until the task planner is heard"
+        );
+        assert_eq!(auth.take_waiting(), None);
+        auth.on_heartbeat(&Heartbeat {
+            name: "tp".into(),
+            session: 42,
+            ..Default::default()
+        });
+        let waited = auth.take_waiting().expect("the kept request");
+        assert_eq!(waited, bytes);
+        assert_eq!(auth.task(&req, &waited), Some(true));
+        // The same request again is not newer: refused, not kept.
+        assert_eq!(auth.task(&req, &waited), Some(false));
     }
 }

@@ -49,7 +49,7 @@ impl SimBridge {
             return;
         };
         let task = match TaskRequest::decode(bytes) {
-            Ok(req) if !self.auth.task(&req) => return,
+            Ok(req) if self.auth.task(&req, bytes) != Some(true) => return,
             Ok(req) => task_pieces(&follow.cell, &req),
             Err(e) => {
                 tracing::warn!("TMA_TASK_REQUEST undecodable: {e}; ignored");

@@ -57,6 +57,10 @@ impl SimBridge {
                     self.auth.on_heartbeat(&hb);
                     self.holds.on_heartbeat(&hb, utime);
                     self.update_holds(utime);
+                    // A task request that came before the task planner was heard.
+                    if let Some(req) = self.auth.take_waiting() {
+                        self.on_task_request(&req);
+                    }
                 }
                 Err(e) => tracing::warn!(%channel, "undecodable: {e}"),
             }

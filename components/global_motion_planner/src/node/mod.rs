@@ -77,6 +77,10 @@ pub struct NodeAuth {
     pub signer: Signer,
 }
 
+/// How long a task request waits for the task planner's first heartbeat
+/// (its session) when none was heard yet: five heartbeat periods.
+pub const SESSION_WAIT: Duration = Duration::from_secs(1);
+
 /// Tasks kept at most (the oldest is forgotten first).
 pub const MAX_TASKS: usize = 64;
 /// Refused requests whose reason is kept for their sequences, at most (the
@@ -203,6 +207,13 @@ pub fn run(
         inboxes.drain(&mut readiness);
         for r in requests.try_iter() {
             let id = r.msg.request_id;
+            // Just started, the node may not have heard the task planner yet
+            // (it beats every 0.2 s): listen a little before judging.
+            let until = Instant::now() + SESSION_WAIT;
+            while readiness.session_of(&config.task_planner) == 0 && Instant::now() < until {
+                comp.lcm.handle_timeout(Duration::from_millis(10))?;
+                inboxes.drain(&mut readiness);
+            }
             let session = readiness.session_of(&config.task_planner);
             if let Err(e) = auth.requests.check(&r.msg, session) {
                 // The task planner answers it; a live task of this id stays.
