@@ -5,7 +5,37 @@
 //! sync word `0xEDA1DA01`, u64 event number, u64 timestamp (µs), u32 channel
 //! length, u32 data length, the channel, the data.
 
+use crate::processes::Processes;
+use crate::recorder::Recorder;
 use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// Starts `lcm-logger` on `url` into `path` as `logger` among `procs`, and
+/// returns once it records: a heartbeat published on `probe` (a channel of
+/// the caller's, to leave out of what it compares) reached the file, which
+/// the logger flushes every 100 ms.
+pub fn start_logger(procs: &mut Processes, bus: &Recorder, url: &str, path: &Path, probe: &str) {
+    let file = path.display().to_string();
+    procs.spawn_program(
+        "logger",
+        "lcm-logger",
+        &["-f", &format!("--lcm-url={url}"), &file],
+    );
+    let beat = tma_lcmtypes::tma::Heartbeat {
+        name: "probe".into(),
+        ..Default::default()
+    };
+    let end = Instant::now() + Duration::from_secs(20);
+    while !read(path).is_ok_and(|ev| ev.iter().any(|e| e.channel == probe)) {
+        assert!(
+            Instant::now() < end,
+            "lcm-logger never logged: {}",
+            procs.stderr_of("logger")
+        );
+        bus.publish(probe, &beat);
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
 
 /// One logged message.
 #[derive(Clone, Debug, PartialEq)]

@@ -25,7 +25,7 @@ pub fn key_file() -> &'static Path {
 }
 
 /// The test key.
-pub fn key() -> Key {
+fn key() -> Key {
     Key::load(key_file()).unwrap_or_else(|e| panic!("test key: {e}"))
 }
 

@@ -22,12 +22,12 @@
 
 use serde_json::Value;
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use tma_integration_tests::realtime::one_at_a_time;
 use tma_integration_tests::{hw, lcm_log, log_dir, unique_url, Processes, Recorder};
 use tma_lcmtypes::channels;
 use tma_lcmtypes::drake::{LcmtIiwaCommand, LcmtIiwaStatus};
-use tma_lcmtypes::tma::{ArmStatus, Heartbeat, TaskStatus};
+use tma_lcmtypes::tma::{ArmStatus, TaskStatus};
 
 fn root() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
@@ -47,7 +47,7 @@ fn rehearse_and(strategy: &str, replay: bool) {
     let bus = Recorder::start(&url);
     let log = log_dir(&format!("rehearsal_{strategy}")).join("run.lcmlog");
     if replay {
-        start_logger(&mut procs, &bus, &url, &log);
+        lcm_log::start_logger(&mut procs, &bus, &url, &log, "PROBE");
     }
     let args = [
         "run",
@@ -141,30 +141,6 @@ fn rehearse_and(strategy: &str, replay: bool) {
 #[test]
 fn coordinated_on_the_hardware_bridge_then_its_log_replayed_onto_a_fresh_cell() {
     rehearse_and("coordinated", true);
-}
-
-/// `lcm-logger` on `url` into `log`, once it is seen to record.
-fn start_logger(procs: &mut Processes, bus: &Recorder, url: &str, log: &Path) {
-    let path = log.display().to_string();
-    procs.spawn_program(
-        "logger",
-        "lcm-logger",
-        &["-f", &format!("--lcm-url={url}"), &path],
-    );
-    let probe = Heartbeat {
-        name: "probe".into(),
-        ..Default::default()
-    };
-    let end = Instant::now() + Duration::from_secs(20);
-    while !lcm_log::read(log).is_ok_and(|ev| ev.iter().any(|e| e.channel == "PROBE")) {
-        assert!(
-            Instant::now() < end,
-            "lcm-logger never logged: {}",
-            procs.stderr_of("logger")
-        );
-        bus.publish("PROBE", &probe);
-        std::thread::sleep(Duration::from_millis(100));
-    }
 }
 
 /// Stops the logger, starts a fresh hardware cell on the URL and plays the

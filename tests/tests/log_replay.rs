@@ -13,7 +13,7 @@
 
 use std::collections::BTreeMap;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use tma_cell::scenario::Scenario;
 use tma_cell::Cell;
 use tma_integration_tests::{bin, lcm_log, log_dir, unique_url, Processes, Recorder};
@@ -74,27 +74,7 @@ fn a_logged_run_replays_with_the_same_channels_and_counts() {
     let live = Recorder::start(&live_url);
     let mut procs = Processes::new("log_replay", &live_url);
     let log = log_dir("log_replay").join("run.lcmlog");
-    let log_path = log.display().to_string();
-    procs.spawn_program(
-        "logger",
-        "lcm-logger",
-        &["-f", &format!("--lcm-url={live_url}"), &log_path],
-    );
-    // The logger listens once a probe reaches its file (it flushes every 100 ms).
-    let probe = tma::Heartbeat {
-        name: "probe".into(),
-        ..Default::default()
-    };
-    let end = Instant::now() + Duration::from_secs(20);
-    while !lcm_log::read(&log).is_ok_and(|ev| ev.iter().any(|e| e.channel == PROBE)) {
-        assert!(
-            Instant::now() < end,
-            "lcm-logger never logged: {}",
-            procs.stderr_of("logger")
-        );
-        live.publish(PROBE, &probe);
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    lcm_log::start_logger(&mut procs, &live, &live_url, &log, PROBE);
 
     for arm in channels::ARMS {
         procs.spawn(

@@ -257,11 +257,6 @@ impl Signer {
         }
     }
 
-    /// The name commands are signed as.
-    pub fn sender(&self) -> &str {
-        &self.sender
-    }
-
     /// Fills `msg`'s auth block for the addressee's `session`: the sender,
     /// the next sequence number and the MAC.
     pub fn sign<M: Signed>(
@@ -270,14 +265,16 @@ impl Signer {
         session: i64,
     ) -> Result<(), tma_lcmtypes::EncodeError> {
         let now = tma_bus::runtime::now_utime();
+        let next = |p: i64| now.max(p + 1);
+        // The closure always answers, so the update cannot fail.
         let prev = self
             .last
-            .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |p| Some(now.max(p + 1)))
+            .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |p| Some(next(p)))
             .unwrap_or_else(|p| p);
         *msg.auth_mut() = tma::Auth {
             sender: self.sender.clone(),
             session,
-            sequence: now.max(prev + 1),
+            sequence: next(prev),
             mac: [0; MAC_LEN],
         };
         msg.auth_mut().mac = mac_of(&self.key, msg)?.finalize().into_bytes().into();
@@ -372,11 +369,6 @@ impl Verifier {
     /// The counts of refusals so far.
     pub fn refused(&self) -> Refusals {
         self.refused
-    }
-
-    /// Its policy.
-    pub fn policy(&self) -> Policy {
-        self.policy
     }
 
     /// Accepts `msg` if it is authenticated for `session` (this receiver's,
